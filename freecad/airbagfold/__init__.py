@@ -1,0 +1,17 @@
+"""Airbag Fold: a FreeCAD workbench that folds flat airbags into FE meshes for crash solvers.
+
+This package file imports neither FreeCAD nor Qt: ``freecad.airbagfold.core`` and
+``freecad.airbagfold.io`` run in plain Python.
+"""
+import os
+
+__version__ = "0.1.0"
+
+PACKAGE_DIR = os.path.dirname(os.path.abspath(__file__))
+RESOURCE_DIR = os.path.join(os.path.dirname(os.path.dirname(PACKAGE_DIR)), "resources")
+ICON_DIR = os.path.join(RESOURCE_DIR, "icons")
+
+
+def icon_path(name):
+    """Path of the SVG icon ``resources/icons/<name>.svg``."""
+    return os.path.join(ICON_DIR, name + ".svg")

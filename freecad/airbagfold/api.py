@@ -1,0 +1,129 @@
+"""The console API: what a user types in FreeCAD's Python console, and what plans run.
+
+    from freecad.airbagfold import api
+    doc = App.newDocument("Bag")
+    outline = api.disc_outline(640, doc=doc)          # mm
+    bag = api.make_bag(outline, gap=0.4)
+    mesh = api.make_bag_mesh(bag, size=10, elements="quad")
+    doc.recompute()
+    api.check(mesh)                                   # raises with the reason if invalid
+    print(api.report(mesh)["area_mm2"]["total"])
+    api.export_lsdyna(mesh, "/tmp/bag.k")
+
+Everything works without the GUI; with the GUI up, objects get their view providers.
+"""
+import FreeCAD
+
+from . import outline_sketch
+from .core.errors import AirbagFoldError
+from .core.report import mesh_report
+from .features.bag import DEFAULT_GAP, Bag
+from .features.bag_mesh import DEFAULT_SIZE, ELEMENT_TYPES, BagMesh
+from .features.base import LayeredMeshStore
+from .gmsh_mesher import gmsh_source_property
+from .io.lsdyna import write_keyword
+
+__all__ = ["disc_outline", "rectangle_outline", "polygon_outline", "outline_from_file",
+           "make_bag", "make_bag_mesh", "layered_mesh", "report", "check", "export_lsdyna",
+           "AirbagFoldError"]
+
+
+def _document(doc):
+    doc = doc or FreeCAD.ActiveDocument
+    return doc if doc is not None else FreeCAD.newDocument("Airbag")
+
+
+def disc_outline(diameter, doc=None, name="Outline"):
+    """Sketch of a disc outline, diameter in mm, centred on the origin."""
+    return outline_sketch.disc_sketch(_document(doc), float(diameter), name)
+
+
+def rectangle_outline(width, height, doc=None, name="Outline"):
+    """Sketch of a width x height rectangle (mm) centred on the origin."""
+    return outline_sketch.rectangle_sketch(_document(doc), float(width), float(height), name)
+
+
+def polygon_outline(points, doc=None, name="Outline"):
+    """Sketch of a closed polygon through [(x, y), ...] in mm (either orientation)."""
+    return outline_sketch.polygon_sketch(_document(doc), points, name)
+
+
+def outline_from_file(path, sketch="Sketch", doc=None, name="Outline"):
+    """Copy of the sketch named `sketch` from the FCStd file at `path`."""
+    return outline_sketch.sketch_from_file(_document(doc), path, sketch, name)
+
+
+def _view_provider(obj, kind):
+    if FreeCAD.GuiUp:
+        from .gui import view_providers
+        view_providers.attach(obj, kind)
+
+
+def make_bag(outline, bottom_outline=None, gap=DEFAULT_GAP, name="Bag"):
+    """Bag feature from an outline sketch (and an optional different bottom outline).
+
+    gap: distance between the panels in mm (> 0).
+    """
+    if outline is None or not outline.isDerivedFrom("Sketcher::SketchObject"):
+        raise AirbagFoldError(f"outline must be a sketch, got {outline!r}")
+    if bottom_outline is not None and not bottom_outline.isDerivedFrom("Sketcher::SketchObject"):
+        raise AirbagFoldError(f"bottom_outline must be a sketch, got {bottom_outline!r}")
+    if not float(gap) > 0:
+        raise AirbagFoldError(f"gap must be greater than 0 mm, got {gap}")
+    doc = outline.Document
+    obj = doc.addObject("Part::FeaturePython", name)
+    Bag(obj)
+    obj.Outline = outline
+    obj.BottomOutline = bottom_outline
+    obj.Gap = float(gap)
+    _view_provider(obj, "Bag")
+    return obj
+
+
+def make_bag_mesh(bag, size=DEFAULT_SIZE, elements="quad", name="BagMesh"):
+    """BagMesh feature: Gmsh shell mesh of `bag`, element size in mm, 'quad' or 'tria'."""
+    import ObjectsFem
+    if bag is None or not isinstance(getattr(bag, "Proxy", None), Bag):
+        raise AirbagFoldError(f"bag must be a Bag object, got {bag!r}")
+    if elements not in ELEMENT_TYPES:
+        raise AirbagFoldError(f"elements must be one of {', '.join(ELEMENT_TYPES)}, "
+                              f"got {elements!r}")
+    if not float(size) > 0:
+        raise AirbagFoldError(f"size must be greater than 0 mm, got {size}")
+    obj = ObjectsFem.makeMeshGmsh(bag.Document, name)
+    BagMesh(obj)
+    setattr(obj, gmsh_source_property(obj), bag)
+    obj.ElementSize = float(size)
+    obj.ElementType = elements
+    _view_provider(obj, "BagMesh")
+    return obj
+
+
+def layered_mesh(obj):
+    """The LayeredMesh (numpy arrays) of a BagMesh, or None before its first recompute."""
+    return LayeredMeshStore.load(obj)
+
+
+def check(obj):
+    """Raise AirbagFoldError with the reason if the object is in error or has no mesh."""
+    state = getattr(obj, "State", [])
+    if "Invalid" in state or "Error" in state:
+        message = obj.getStatusString() if hasattr(obj, "getStatusString") else "invalid"
+        raise AirbagFoldError(f"{obj.Label}: {message}")
+    if "Touched" in state:
+        raise AirbagFoldError(f"{obj.Label}: needs a recompute")
+    if layered_mesh(obj) is None:
+        raise AirbagFoldError(f"{obj.Label}: has no mesh yet (recompute the document)")
+    return obj
+
+
+def report(obj):
+    """Counts, area, closedness and element quality of the object's mesh (a dict)."""
+    check(obj)
+    return mesh_report(layered_mesh(obj))
+
+
+def export_lsdyna(obj, path, title=None):
+    """Write the object's mesh as an LS-DYNA keyword deck with reference geometry."""
+    check(obj)
+    return write_keyword(layered_mesh(obj), path, title=title or obj.Label)

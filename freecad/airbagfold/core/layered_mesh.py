@@ -1,0 +1,91 @@
+"""The layered mesh: the FE shell mesh of a (folded) bag with its reference geometry.
+
+Nodes carry a current position and a reference position (where the material point lies in
+the unfolded bag; folds never change it).  Elements are 3- or 4-node shells stored in an
+(m, 4) index array; a triangle has -1 in its fourth column.  Each element belongs to a part
+(bottom panel, top panel, rim) and has a kind (flat layer or one of the connector kinds).
+"""
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import AirbagFoldError
+
+# Parts: which piece of fabric an element belongs to.  Values are stored in files; keep them.
+PART_BOTTOM = 1
+PART_TOP = 2
+PART_RIM = 3
+PART_NAMES = {PART_BOTTOM: "bottom panel", PART_TOP: "top panel", PART_RIM: "rim"}
+
+# Kinds: flat-layer element or a connector (rim seam, bend of a fold, transient patch).
+KIND_FLAT = 0
+KIND_RIM = 1
+KIND_BEND = 2
+KIND_TRANSIENT = 3
+KIND_NAMES = {KIND_FLAT: "flat", KIND_RIM: "rim", KIND_BEND: "bend", KIND_TRANSIENT: "transient"}
+
+FORMAT_VERSION = 1
+
+
+@dataclass(eq=False)
+class LayeredMesh:
+    positions: np.ndarray   # (n, 3) float64, mm
+    reference: np.ndarray   # (n, 3) float64, mm, unfolded position of each node
+    elements: np.ndarray    # (m, 4) int64 node indices, -1 in column 3 for triangles
+    part: np.ndarray        # (m,) int8, PART_*
+    kind: np.ndarray        # (m,) int8, KIND_*
+
+    def __post_init__(self):
+        self.positions = np.ascontiguousarray(self.positions, dtype=np.float64)
+        self.reference = np.ascontiguousarray(self.reference, dtype=np.float64)
+        self.elements = np.ascontiguousarray(self.elements, dtype=np.int64)
+        self.part = np.ascontiguousarray(self.part, dtype=np.int8)
+        self.kind = np.ascontiguousarray(self.kind, dtype=np.int8)
+        n = len(self.positions)
+        if self.positions.ndim != 2 or self.positions.shape[1] != 3:
+            raise AirbagFoldError(f"positions must be (n, 3), got {self.positions.shape}")
+        if self.reference.shape != self.positions.shape:
+            raise AirbagFoldError(
+                f"reference {self.reference.shape} and positions {self.positions.shape} differ")
+        if self.elements.ndim != 2 or self.elements.shape[1] != 4:
+            raise AirbagFoldError(f"elements must be (m, 4), got {self.elements.shape}")
+        m = len(self.elements)
+        if self.part.shape != (m,) or self.kind.shape != (m,):
+            raise AirbagFoldError("part and kind need one entry per element")
+        if m:
+            first3 = self.elements[:, :3]
+            if first3.min() < 0 or self.elements.max() >= n or self.elements[:, 3].min() < -1:
+                raise AirbagFoldError("element node index out of range")
+
+    @property
+    def n_nodes(self):
+        return len(self.positions)
+
+    @property
+    def n_elements(self):
+        return len(self.elements)
+
+    @property
+    def is_triangle(self):
+        return self.elements[:, 3] < 0
+
+    def copy(self):
+        return LayeredMesh(self.positions.copy(), self.reference.copy(), self.elements.copy(),
+                           self.part.copy(), self.kind.copy())
+
+    def save(self, path_or_file):
+        """Write the mesh as a compressed .npz (what the document stores)."""
+        np.savez_compressed(path_or_file, format_version=np.int64(FORMAT_VERSION),
+                            positions=self.positions, reference=self.reference,
+                            elements=self.elements, part=self.part, kind=self.kind)
+
+    @classmethod
+    def load(cls, path_or_file):
+        with np.load(path_or_file) as data:
+            version = int(data["format_version"])
+            if version > FORMAT_VERSION:
+                raise AirbagFoldError(
+                    f"layered mesh format {version} is newer than this Airbag Fold reads "
+                    f"({FORMAT_VERSION}); update the workbench")
+            return cls(data["positions"], data["reference"], data["elements"],
+                       data["part"], data["kind"])

@@ -1,0 +1,45 @@
+"""The figures a CAE engineer checks on a bag mesh: counts, area, closedness, quality."""
+import numpy as np
+
+from .geometry import element_areas, enclosed_volume
+from .layered_mesh import KIND_FLAT, PART_NAMES
+from .quality import quality_summary
+from .topology import duplicate_node_pairs, edge_use_report, inconsistent_edge_count
+
+
+def mesh_report(mesh, duplicate_tolerance=1e-4):
+    """A JSON-ready dict describing the mesh against its reference geometry."""
+    area = element_areas(mesh.positions, mesh.elements)
+    ref_area = element_areas(mesh.reference, mesh.elements)
+    edges = edge_use_report(mesh.elements, mesh.n_nodes)
+    flips = inconsistent_edge_count(mesh.elements, mesh.n_nodes)
+    closed = edges["boundary_edges"] == 0 and edges["nonmanifold_edges"] == 0
+    volume = enclosed_volume(mesh.positions, mesh.elements) if closed else None
+    flat = mesh.kind == KIND_FLAT
+    total, total_ref = float(area.sum()), float(ref_area.sum())
+    lo, hi = mesh.positions.min(axis=0), mesh.positions.max(axis=0)
+    return {
+        "nodes": mesh.n_nodes,
+        "elements": mesh.n_elements,
+        "triangles": int(np.count_nonzero(mesh.is_triangle)),
+        "quads": int(np.count_nonzero(~mesh.is_triangle)),
+        "area_mm2": {"total": total,
+                     **{name: float(area[mesh.part == code].sum())
+                        for code, name in PART_NAMES.items()}},
+        "reference_area_mm2": total_ref,
+        "area_change_percent": 100.0 * (total - total_ref) / total_ref if total_ref else 0.0,
+        "flat_area_change_percent": (100.0 * (area[flat].sum() - ref_area[flat].sum())
+                                     / ref_area[flat].sum()) if flat.any() else 0.0,
+        "closed": bool(closed),
+        **edges,
+        "inconsistent_edges": flips,
+        "outward": bool(volume is not None and volume > 0 and flips == 0),
+        "enclosed_volume_mm3": volume,
+        "duplicate_nodes": int(len(duplicate_node_pairs(mesh.positions, duplicate_tolerance))),
+        "quality": {
+            "panels": quality_summary(mesh.positions, mesh.elements[flat]),
+            "connectors": quality_summary(mesh.positions, mesh.elements[~flat]),
+        },
+        "bounding_box_mm": [lo.tolist(), hi.tolist()],
+        "extent_mm": (hi - lo).tolist(),
+    }

@@ -1,0 +1,35 @@
+"""Bag: the closed two-layer shell of a flat airbag, from one or two outline sketches."""
+import FreeCAD
+
+from .. import bag_shape
+from ..core.errors import AirbagFoldError
+from .base import FeatureProxy, add_property
+
+DEFAULT_GAP = 0.4  # mm
+
+
+class Bag(FeatureProxy):
+    Type = "AirbagFold::Bag"
+
+    def add_properties(self, obj):
+        add_property(obj, "App::PropertyLink", "Outline", "Bag",
+                     "Closed sketch in the XY plane: the outline of the top panel, and of "
+                     "both panels when BottomOutline is empty")
+        add_property(obj, "App::PropertyLink", "BottomOutline", "Bag",
+                     "Optional closed sketch: the bottom panel's outline when it differs")
+        add_property(obj, "App::PropertyLength", "Gap", "Bag",
+                     "Distance between the bottom panel (z = 0) and the top panel", DEFAULT_GAP)
+        add_property(obj, "App::PropertyArea", "FabricArea", "Result",
+                     "Area of both panels and the rim strip", read_only=True)
+
+    def execute(self, obj):
+        if obj.Outline is None:
+            raise AirbagFoldError(f"{obj.Label}: no Outline sketch is set")
+        gap = float(obj.Gap.Value)
+        if not gap > 0:
+            raise AirbagFoldError(f"{obj.Label}: Gap must be greater than 0 mm, got {gap:g} mm")
+        top = bag_shape.outline_wire(obj.Outline)
+        bottom = bag_shape.outline_wire(obj.BottomOutline) if obj.BottomOutline else top
+        shell = bag_shape.bag_shell(top, bottom, gap)
+        obj.Shape = shell
+        obj.FabricArea = shell.Area

@@ -1,0 +1,70 @@
+"""BagMesh: the FE shell mesh of a Bag, through FreeCAD FEM's Gmsh tooling.
+
+The object is FEM's own Gmsh mesh object (so FEM's view provider shows it and its Gmsh
+settings stay available) driven by this proxy: ElementSize and ElementType set the Gmsh
+run; the result is the closed layered mesh, kept both as the FemMesh and as layered data.
+"""
+from .. import gmsh_mesher
+from ..core.bag_assembly import assemble_bag
+from ..core.errors import AirbagFoldError
+from ..core.geometry import element_areas
+from ..femmesh_convert import femmesh_faces, to_femmesh
+from .base import FeatureProxy, LayeredMeshStore, add_property
+
+DEFAULT_SIZE = 10.0  # mm
+ELEMENT_TYPES = ["quad", "tria"]
+# FEM Gmsh properties this proxy sets itself: hidden so that nobody edits them in vain.
+DRIVEN_GMSH_PROPERTIES = ("CharacteristicLengthMax", "CharacteristicLengthMin",
+                          "ElementDimension", "ElementOrder", "RecombineAll")
+
+
+class BagMesh(FeatureProxy):
+    Type = "AirbagFold::BagMesh"
+
+    def add_properties(self, obj):
+        add_property(obj, "App::PropertyLength", "ElementSize", "Airbag Fold",
+                     "Target element size of the panels", DEFAULT_SIZE)
+        if add_property(obj, "App::PropertyEnumeration", "ElementType", "Airbag Fold",
+                        "quad: quad-dominant shells; tria: triangles only"):
+            obj.ElementType = ELEMENT_TYPES
+            obj.ElementType = "quad"
+        LayeredMeshStore.add_property(obj)
+        add_property(obj, "App::PropertyInteger", "NodeCount", "Result", "Nodes",
+                     read_only=True)
+        add_property(obj, "App::PropertyInteger", "ElementCount", "Result", "Shell elements",
+                     read_only=True)
+        add_property(obj, "App::PropertyArea", "MeshArea", "Result",
+                     "Area of all shell elements", read_only=True)
+        for name in DRIVEN_GMSH_PROPERTIES:
+            if name in obj.PropertiesList:
+                obj.setEditorMode(name, 2)
+
+    def bag(self, obj):
+        return getattr(obj, gmsh_mesher.gmsh_source_property(obj))
+
+    def execute(self, obj):
+        bag = self.bag(obj)
+        if bag is None:
+            raise AirbagFoldError(f"{obj.Label}: no Bag is linked")
+        if bag.Shape.isNull():
+            raise AirbagFoldError(f"{obj.Label}: the Bag '{bag.Label}' has no shape")
+        size = float(obj.ElementSize.Value)
+        box = bag.Shape.BoundBox
+        extent = min(box.XLength, box.YLength)
+        if not size > 0:
+            raise AirbagFoldError(f"{obj.Label}: ElementSize must be greater than 0 mm, "
+                                  f"got {size:g} mm")
+        if size > extent:
+            raise AirbagFoldError(f"{obj.Label}: ElementSize {size:g} mm is larger than the "
+                                  f"bag ({extent:g} mm across)")
+        gap = float(bag.Gap.Value)
+        quads = obj.ElementType == "quad"
+        gmsh_mesher.configure(obj, size, quads)
+        fem = gmsh_mesher.run_gmsh(obj)
+        positions, elements, _ = femmesh_faces(fem)
+        mesh = assemble_bag(positions, elements, gap, size, triangles_only=not quads)
+        LayeredMeshStore.store(obj, mesh)
+        obj.FemMesh = to_femmesh(mesh)
+        obj.NodeCount = mesh.n_nodes
+        obj.ElementCount = mesh.n_elements
+        obj.MeshArea = float(element_areas(mesh.positions, mesh.elements).sum())

@@ -1,0 +1,99 @@
+"""Plumbing shared by the workbench's proxies."""
+import os
+import tempfile
+
+import FreeCAD
+
+from ..core.layered_mesh import LayeredMesh
+
+
+class FeatureProxy:
+    """Base proxy: property set-up that also runs on restore (so documents saved by an older
+    version get the properties added since, with defaults), and serialisation for FreeCAD
+    0.20 (__getstate__) and 1.x (dumps)."""
+
+    Type = "AirbagFold::Feature"
+
+    def __init__(self, obj):
+        obj.Proxy = self
+        self.add_properties(obj)
+
+    def add_properties(self, obj):
+        """Add missing properties; must be idempotent."""
+
+    def onDocumentRestored(self, obj):
+        self.add_properties(obj)
+
+    def dumps(self):
+        return None
+
+    def loads(self, state):
+        return None
+
+    def __getstate__(self):
+        return self.dumps()
+
+    def __setstate__(self, state):
+        return self.loads(state)
+
+
+def add_property(obj, type_id, name, group, doc, default=None, read_only=False, hidden=False):
+    """Add a property unless present; returns True when it was added."""
+    if name in obj.PropertiesList:
+        return False
+    obj.addProperty(type_id, name, group, doc)
+    if default is not None:
+        setattr(obj, name, default)
+    if read_only or hidden:
+        obj.setEditorMode(name, (["ReadOnly"] if read_only else []) + (["Hidden"] if hidden else []))
+    return True
+
+
+class LayeredMeshStore:
+    """Keeps a feature's layered mesh in an App::PropertyFileIncluded (an .npz inside the
+    FCStd), with an in-memory cache keyed by the stored file."""
+
+    PROPERTY = "LayeredMeshFile"
+
+    @classmethod
+    def add_property(cls, obj):
+        add_property(obj, "App::PropertyFileIncluded", cls.PROPERTY, "Airbag Fold",
+                     "Layered mesh data: positions, reference positions, parts (npz)",
+                     hidden=True)
+
+    @classmethod
+    def store(cls, obj, mesh):
+        folder = tempfile.mkdtemp(prefix="airbagfold-")
+        path = os.path.join(folder, f"{obj.Name}.npz")
+        try:
+            mesh.save(path)
+            setattr(obj, cls.PROPERTY, path)
+        finally:
+            if os.path.exists(path):
+                os.unlink(path)
+            os.rmdir(folder)
+        _cache[obj.Document.Name, obj.Name] = (cls._key(obj), mesh)
+
+    @classmethod
+    def _key(cls, obj):
+        path = getattr(obj, cls.PROPERTY, "")
+        try:
+            return path, os.path.getmtime(path), os.path.getsize(path)
+        except OSError:
+            return path, None, None
+
+    @classmethod
+    def load(cls, obj):
+        """The object's layered mesh, or None if it has none yet."""
+        key = cls._key(obj)
+        cached = _cache.get((obj.Document.Name, obj.Name))
+        if cached and cached[0] == key:
+            return cached[1]
+        if not key[0] or key[1] is None:
+            return None
+        mesh = LayeredMesh.load(key[0])
+        _cache[obj.Document.Name, obj.Name] = (key, mesh)
+        return mesh
+
+
+_cache = {}

@@ -1,0 +1,1 @@
+"""Solver deck writers. Pure Python and numpy: no FreeCAD import."""

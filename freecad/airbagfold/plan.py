@@ -1,0 +1,156 @@
+"""Plan files: JSON descriptions of a bag, its mesh, its folds and its exports.
+
+Parsing and validation only (pure Python); plan_runner.py builds the document.  Unknown
+keys, wrong types and bad values are errors that name the offending key and value.
+"""
+import json
+import numbers
+import os
+import re
+
+from .core.errors import AirbagFoldError
+
+DEFAULT_GAP = 0.4            # mm
+DEFAULT_ELEMENTS = "quad"
+EXPORT_FORMATS = ("k",)      # formats this version writes
+ELEMENT_TYPES = ("quad", "tria")
+OUTLINE_KINDS = ("disc", "rectangle", "polygon", "sketch")
+
+
+class PlanError(AirbagFoldError):
+    """A plan that cannot be run; the message names the offending key."""
+
+
+def _keys(value, where, required=(), optional=()):
+    if not isinstance(value, dict):
+        raise PlanError(f"{where}: expected an object, got {json.dumps(value)}")
+    unknown = sorted(set(value) - set(required) - set(optional))
+    if unknown:
+        allowed = ", ".join(sorted(set(required) | set(optional)))
+        raise PlanError(f"{where}: unknown key {unknown[0]!r} (allowed: {allowed})")
+    for key in required:
+        if key not in value:
+            raise PlanError(f"{where}: missing key {key!r}")
+    return value
+
+
+def _number(value, where, positive=False):
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise PlanError(f"{where}: expected a number, got {json.dumps(value)}")
+    value = float(value)
+    if value != value or value in (float("inf"), float("-inf")):
+        raise PlanError(f"{where}: expected a finite number, got {value}")
+    if positive and value <= 0:
+        raise PlanError(f"{where}: must be greater than 0, got {value:g}")
+    return value
+
+
+def _string(value, where, choices=None):
+    if not isinstance(value, str) or not value:
+        raise PlanError(f"{where}: expected a non-empty string, got {json.dumps(value)}")
+    if choices and value not in choices:
+        raise PlanError(f"{where}: {value!r} is not one of {', '.join(choices)}")
+    return value
+
+
+def _point(value, where):
+    if not isinstance(value, list) or len(value) != 2:
+        raise PlanError(f"{where}: expected [x, y], got {json.dumps(value)}")
+    return [_number(v, f"{where}[{i}]") for i, v in enumerate(value)]
+
+
+def _outline(value, where, base_dir):
+    if not isinstance(value, dict) or len(value) != 1:
+        raise PlanError(f"{where}: expected one of {{{', '.join(OUTLINE_KINDS)}}}, "
+                        f"got {json.dumps(value)}")
+    kind, spec = next(iter(value.items()))
+    here = f"{where}.{kind}"
+    if kind == "disc":
+        _keys(spec, here, required=("diameter",))
+        return {"disc": {"diameter": _number(spec["diameter"], here + ".diameter", True)}}
+    if kind == "rectangle":
+        _keys(spec, here, required=("width", "height"))
+        return {"rectangle": {"width": _number(spec["width"], here + ".width", True),
+                              "height": _number(spec["height"], here + ".height", True)}}
+    if kind == "polygon":
+        _keys(spec, here, required=("points",))
+        pts = spec["points"]
+        if not isinstance(pts, list) or len(pts) < 3:
+            raise PlanError(f"{here}.points: expected a list of at least 3 [x, y] points")
+        return {"polygon": {"points": [_point(p, f"{here}.points[{i}]")
+                                       for i, p in enumerate(pts)]}}
+    if kind == "sketch":
+        _keys(spec, here, required=("file",), optional=("name",))
+        path = _string(spec["file"], here + ".file")
+        full = path if os.path.isabs(path) else os.path.join(base_dir, path)
+        if not os.path.isfile(full):
+            raise PlanError(f"{here}.file: file {path!r} not found (looked at {full})")
+        name = _string(spec.get("name", "Sketch"), here + ".name")
+        return {"sketch": {"file": os.path.abspath(full), "name": name}}
+    raise PlanError(f"{where}: unknown outline kind {kind!r} "
+                    f"(allowed: {', '.join(OUTLINE_KINDS)})")
+
+
+def _fold(value, where):
+    _keys(value, where, required=("point", "direction", "width", "side", "sense"),
+          optional=("bend_resolution", "clearance"))
+    fold = {"point": _point(value["point"], where + ".point"),
+            "direction": _point(value["direction"], where + ".direction"),
+            "width": _number(value["width"], where + ".width", True),
+            "side": _string(value["side"], where + ".side", ("left", "right")),
+            "sense": _string(value["sense"], where + ".sense", ("clockwise", "anticlockwise"))}
+    if fold["direction"][0] == 0 and fold["direction"][1] == 0:
+        raise PlanError(f"{where}.direction: must not be [0, 0]")
+    if "bend_resolution" in value:
+        res = value["bend_resolution"]
+        if isinstance(res, bool) or not isinstance(res, int) or res < 1:
+            raise PlanError(f"{where}.bend_resolution: expected a whole number >= 1, "
+                            f"got {json.dumps(res)}")
+        fold["bend_resolution"] = res
+    if "clearance" in value:
+        fold["clearance"] = _number(value["clearance"], where + ".clearance", True)
+    return fold
+
+
+def parse_plan(data, base_dir="."):
+    """Validate a plan (already decoded from JSON); returns it with defaults filled in."""
+    _keys(data, "plan", required=("name", "bag", "mesh"), optional=("folds", "export"))
+    name = _string(data["name"], "plan.name")
+    if not re.fullmatch(r"[A-Za-z0-9_][A-Za-z0-9_.-]*", name):
+        raise PlanError(f"plan.name: {name!r} must be a file name "
+                        "(letters, digits, '_', '.', '-')")
+    bag = _keys(data["bag"], "plan.bag", required=("outline",),
+                optional=("bottom_outline", "gap"))
+    mesh = _keys(data["mesh"], "plan.mesh", required=("size",), optional=("elements",))
+    plan = {
+        "name": name,
+        "bag": {"outline": _outline(bag["outline"], "plan.bag.outline", base_dir),
+                "bottom_outline": (_outline(bag["bottom_outline"], "plan.bag.bottom_outline",
+                                            base_dir) if "bottom_outline" in bag else None),
+                "gap": _number(bag.get("gap", DEFAULT_GAP), "plan.bag.gap", True)},
+        "mesh": {"size": _number(mesh["size"], "plan.mesh.size", True),
+                 "elements": _string(mesh.get("elements", DEFAULT_ELEMENTS),
+                                     "plan.mesh.elements", ELEMENT_TYPES)},
+    }
+    folds = data.get("folds", [])
+    if not isinstance(folds, list):
+        raise PlanError(f"plan.folds: expected a list, got {json.dumps(folds)}")
+    plan["folds"] = [_fold(f, f"plan.folds[{i}]") for i, f in enumerate(folds)]
+    exports = data.get("export", ["k"])
+    if not isinstance(exports, list):
+        raise PlanError(f"plan.export: expected a list, got {json.dumps(exports)}")
+    plan["export"] = [_string(e, f"plan.export[{i}]", EXPORT_FORMATS)
+                      for i, e in enumerate(exports)]
+    return plan
+
+
+def load_plan(path):
+    """Read and validate a plan file."""
+    try:
+        with open(path, encoding="utf-8") as handle:
+            data = json.load(handle)
+    except FileNotFoundError:
+        raise PlanError(f"plan file {path!r} not found") from None
+    except json.JSONDecodeError as exc:
+        raise PlanError(f"plan file {path!r} is not valid JSON: {exc}") from None
+    return parse_plan(data, base_dir=os.path.dirname(os.path.abspath(path)))
