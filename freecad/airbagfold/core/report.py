@@ -2,6 +2,7 @@
 import numpy as np
 
 from .geometry import element_areas, enclosed_volume
+from .halfedge import manifold_report
 from .layered_mesh import KIND_FLAT, PART_NAMES
 from .quality import quality_summary
 from .topology import duplicate_node_pairs, edge_use_report, inconsistent_edge_count
@@ -35,6 +36,7 @@ def mesh_report(mesh, duplicate_tolerance=1e-4):
         "inconsistent_edges": flips,
         "outward": bool(volume is not None and volume > 0 and flips == 0),
         "enclosed_volume_mm3": volume,
+        **manifold_report(mesh),
         "duplicate_nodes": int(len(duplicate_node_pairs(mesh.positions, duplicate_tolerance))),
         "quality": {
             "panels": quality_summary(mesh.positions, mesh.elements[flat]),

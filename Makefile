@@ -1,0 +1,31 @@
+# Airbag Fold. On a fresh Debian 12 machine, as root:
+#   make demo   set up (idempotent) and run the built-in example plan into out/
+#   make test   set up (with test packages) and run the whole test suite
+SHELL := /bin/bash
+PY := tools/freecad-python
+
+.PHONY: setup setup-test demo test test-core test-app test-gui bench clean
+
+setup:
+	tools/setup.sh
+
+setup-test:
+	tools/setup.sh --test
+
+demo: setup
+	./airbagfold run examples/seed_disc.json --out out
+
+test: setup-test
+	$(PY) -m pytest -q tests
+
+test-core:
+	$(PY) -m pytest -q tests/core
+
+test-app:
+	$(PY) -m pytest -q tests/app
+
+test-gui:
+	$(PY) -m pytest -q tests/gui
+
+clean:
+	rm -rf out tests/artifacts .pytest_cache

@@ -1,0 +1,1 @@
+"""Airbag Fold GUI: commands and view providers (imports FreeCADGui)."""

@@ -1,0 +1,104 @@
+"""The workbench's commands. Each runs its work as console-API lines through
+FreeCADGui.doCommand (so macros record it) inside one document transaction (one undo step)."""
+import FreeCAD
+import FreeCADGui
+
+from .. import icon_path
+from ..features.bag import Bag
+
+
+def _selected():
+    return FreeCADGui.Selection.getSelection() if FreeCAD.ActiveDocument else []
+
+
+def _is_sketch(obj):
+    return obj.isDerivedFrom("Sketcher::SketchObject")
+
+
+def _is_bag(obj):
+    return isinstance(getattr(obj, "Proxy", None), Bag)
+
+
+def _ref(obj):
+    return f"App.getDocument({obj.Document.Name!r}).getObject({obj.Name!r})"
+
+
+def _run(title, doc, lines):
+    """Run console lines as one undoable step; on error roll back and report it."""
+    doc.openTransaction(title)
+    try:
+        FreeCADGui.doCommand("from freecad.airbagfold import api")
+        for line in lines:
+            FreeCADGui.doCommand(line)
+        FreeCADGui.doCommand(f"App.getDocument({doc.Name!r}).recompute()")
+    except Exception as error:  # whatever the API raised: the user sees it, the doc is unchanged
+        doc.abortTransaction()
+        FreeCAD.Console.PrintError(f"{title}: {error}\n")
+        return False
+    doc.commitTransaction()
+    return True
+
+
+def _report_invalid(objects):
+    for obj in objects:
+        if "Invalid" in obj.State or "Error" in obj.State:
+            FreeCAD.Console.PrintError(f"{obj.Label}: {obj.getStatusString()}\n")
+
+
+def _new_objects(doc, before):
+    return [o for o in doc.Objects if o.Name not in before]
+
+
+class BagFromSketch:
+    """Bag from one outline sketch, or from two: the top Outline then the BottomOutline."""
+
+    def GetResources(self):
+        return {"Pixmap": icon_path("AirbagFold_Bag"),
+                "MenuText": "Bag from sketch",
+                "ToolTip": "Make a closed two-panel bag from the selected outline sketch.\n"
+                           "Select two sketches for different panels: first the top "
+                           "outline, then the bottom outline."}
+
+    def IsActive(self):
+        selection = _selected()
+        return len(selection) in (1, 2) and all(_is_sketch(o) for o in selection)
+
+    def Activated(self):
+        sketches = _selected()
+        doc = sketches[0].Document
+        bottom = f", bottom_outline={_ref(sketches[1])}" if len(sketches) == 2 else ""
+        before = set(o.Name for o in doc.Objects)
+        if _run("Bag from sketch", doc, [
+                f"bag = api.make_bag({_ref(sketches[0])}{bottom})",
+                "Gui.Selection.clearSelection()",
+                "Gui.Selection.addSelection(bag)"]):
+            _report_invalid(_new_objects(doc, before))
+
+
+class MeshBag:
+    """Gmsh shell mesh of each selected Bag, with the default element size and type."""
+
+    def GetResources(self):
+        return {"Pixmap": icon_path("AirbagFold_BagMesh"),
+                "MenuText": "Mesh bag",
+                "ToolTip": "Make the FE shell mesh (BagMesh) of the selected bag.\n"
+                           "Edit ElementSize and ElementType in its properties."}
+
+    def IsActive(self):
+        selection = _selected()
+        return bool(selection) and all(_is_bag(o) for o in selection)
+
+    def Activated(self):
+        bags = _selected()
+        doc = bags[0].Document
+        before = set(o.Name for o in doc.Objects)
+        lines = ["Gui.Selection.clearSelection()"]
+        for bag in bags:
+            lines += [f"mesh = api.make_bag_mesh({_ref(bag)})", "Gui.Selection.addSelection(mesh)"]
+        if _run("Mesh bag", doc, lines):
+            _report_invalid(_new_objects(doc, before))
+
+
+FreeCADGui.addCommand("AirbagFold_BagFromSketch", BagFromSketch())
+FreeCADGui.addCommand("AirbagFold_MeshBag", MeshBag())
+COMMANDS = ["AirbagFold_BagFromSketch", "AirbagFold_MeshBag"]

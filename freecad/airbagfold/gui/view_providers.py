@@ -1,0 +1,107 @@
+"""View providers of the workbench's objects.
+
+Module and class names are stored in saved documents: never rename them.
+"""
+import FreeCAD
+import FreeCADGui
+
+from .. import icon_path
+
+# FEM's mesh display modes, most readable first (names differ between FreeCAD releases).
+MESH_DISPLAY_MODES = ("Faces, Wireframe & Nodes", "Faces & Wireframe", "Wireframe")
+
+
+class ViewProviderProxy:
+    """Base: icon and serialisation for FreeCAD 0.20 (__getstate__) and 1.x (dumps)."""
+
+    ICON = "AirbagFold"
+
+    def __init__(self, vobj):
+        vobj.Proxy = self
+
+    def attach(self, vobj):
+        self.ViewObject = vobj
+        self.Object = vobj.Object
+
+    def getIcon(self):
+        return icon_path(self.ICON)
+
+    def updateData(self, obj, prop):
+        return
+
+    def onChanged(self, vobj, prop):
+        return
+
+    def dumps(self):
+        return None
+
+    def loads(self, state):
+        return None
+
+    def __getstate__(self):
+        return self.dumps()
+
+    def __setstate__(self, state):
+        return self.loads(state)
+
+
+class ViewProviderBag(ViewProviderProxy):
+    """Bag: shows its outline sketches as children, hidden under it."""
+
+    ICON = "AirbagFold_Bag"
+
+    def claimChildren(self):
+        obj = self.ViewObject.Object
+        return [s for s in (obj.Outline, obj.BottomOutline) if s is not None]
+
+    def updateData(self, obj, prop):
+        if prop in ("Outline", "BottomOutline"):
+            _hide(getattr(obj, prop))
+
+
+class ViewProviderBagMesh(ViewProviderProxy):
+    """BagMesh: FEM's C++ mesh view provider draws it; this proxy replaces FEM's Gmsh one,
+    whose task panel would re-mesh with settings this feature drives itself."""
+
+    ICON = "AirbagFold_BagMesh"
+
+    def claimChildren(self):
+        return []
+
+    def setEdit(self, vobj, mode=0):
+        return False
+
+    def unsetEdit(self, vobj, mode=0):
+        return False
+
+    def doubleClicked(self, vobj):
+        return True  # handled: nothing to edit yet (FEM's Gmsh panel must not open)
+
+    def updateData(self, obj, prop):
+        if prop == "FemMesh" and obj.FemMesh.NodeCount and self.ViewObject.Visibility:
+            _hide(obj.Proxy.bag(obj))
+
+
+def _hide(obj):
+    if obj is not None and getattr(obj, "ViewObject", None) is not None:
+        obj.ViewObject.Visibility = False
+
+
+def attach(obj, kind):
+    """Give a new Bag or BagMesh object its view provider (called by the api when GuiUp)."""
+    vobj = obj.ViewObject
+    if vobj is None:
+        return
+    if kind == "Bag":
+        ViewProviderBag(vobj)
+        for sketch in (obj.Outline, obj.BottomOutline):
+            _hide(sketch)
+    elif kind == "BagMesh":
+        ViewProviderBagMesh(vobj)
+        modes = vobj.listDisplayModes()
+        mode = next((m for m in MESH_DISPLAY_MODES if m in modes), None)
+        if mode:
+            vobj.DisplayMode = mode
+        _hide(obj.Proxy.bag(obj))
+    else:
+        raise ValueError(f"unknown view provider kind {kind!r}")

@@ -1,0 +1,34 @@
+"""Shared test set-up: paths for FreeCAD's interpreter, real FreeCAD documents, artifacts."""
+import os
+import sys
+
+import pytest
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+ARTIFACTS = os.path.join(REPO, "tests", "artifacts")
+for extra in (REPO, os.path.join(REPO, ".deps", "test"),
+              os.path.expanduser("~/.local/share/FreeCAD/AdditionalPythonPackages")):
+    if os.path.isdir(extra) and extra not in sys.path:
+        sys.path.insert(0 if extra == REPO else len(sys.path), extra)
+sys.path.insert(0, os.path.join(REPO, "tests"))
+
+
+@pytest.fixture(scope="session")
+def freecad():
+    """The real FreeCAD application module, with its Mod folders importable."""
+    from freecad.airbagfold.freecad_env import ensure_freecad
+    return ensure_freecad()
+
+
+@pytest.fixture
+def doc(freecad, request):
+    document = freecad.newDocument("T_" + request.node.name[:40].replace("[", "_")
+                                   .replace("]", "_").replace("-", "_"))
+    yield document
+    freecad.closeDocument(document.Name)
+
+
+@pytest.fixture(scope="session")
+def artifacts():
+    os.makedirs(ARTIFACTS, exist_ok=True)
+    return ARTIFACTS

@@ -1,0 +1,21 @@
+"""Small synthetic meshes for the core tests (structured grids, boxes)."""
+import numpy as np
+
+
+def grid(nx, ny, width, height, z=0.0):
+    """Structured quad grid centred on the origin: positions (n, 3), elements (m, 4)."""
+    xs = np.linspace(-width / 2, width / 2, nx + 1)
+    ys = np.linspace(-height / 2, height / 2, ny + 1)
+    x, y = np.meshgrid(xs, ys, indexing="ij")
+    pos = np.stack([x.ravel(), y.ravel(), np.full(x.size, z)], axis=1)
+    idx = np.arange(x.size).reshape(nx + 1, ny + 1)
+    el = np.stack([idx[:-1, :-1].ravel(), idx[1:, :-1].ravel(), idx[1:, 1:].ravel(),
+                   idx[:-1, 1:].ravel()], axis=1)
+    return pos, el
+
+
+def two_panels(nx, ny, width, height, gap, top=None):
+    """Bottom and top panel grids as a mesher would hand them over (no rim)."""
+    p1, e1 = grid(nx, ny, width, height, 0.0)
+    p2, e2 = grid(*(top or (nx, ny, width, height)), z=gap)
+    return np.concatenate([p1, p2]), np.concatenate([e1, e2 + len(p1)])

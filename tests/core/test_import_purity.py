@@ -1,0 +1,19 @@
+"""The core and the writers run in plain Python: no FreeCAD, no Qt."""
+import subprocess
+import sys
+
+from conftest import REPO
+
+
+def test_core_and_io_import_without_freecad_or_qt():
+    code = ("import sys\n"
+            "import freecad.airbagfold.core.layered_mesh, freecad.airbagfold.core.topology\n"
+            "import freecad.airbagfold.core.geometry, freecad.airbagfold.core.quality\n"
+            "import freecad.airbagfold.core.bag_assembly, freecad.airbagfold.core.report\n"
+            "import freecad.airbagfold.io.lsdyna, freecad.airbagfold.plan\n"
+            "bad = [m for m in sys.modules if m.split('.')[0] in "
+            "('FreeCAD', 'FreeCADGui', 'Part', 'Fem', 'PySide', 'PySide2', 'PyQt5')]\n"
+            "print(bad); sys.exit(1 if bad else 0)\n")
+    result = subprocess.run([sys.executable, "-c", code], cwd=REPO, capture_output=True,
+                            text=True, env={"PYTHONPATH": REPO, "PATH": "/usr/bin:/bin"})
+    assert result.returncode == 0, result.stdout + result.stderr

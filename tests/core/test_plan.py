@@ -1,0 +1,77 @@
+import json
+
+import pytest
+
+from freecad.airbagfold.plan import PlanError, load_plan, parse_plan
+
+SEED = {"name": "seed_disc", "bag": {"outline": {"disc": {"diameter": 640}}, "gap": 0.4},
+        "mesh": {"size": 10, "elements": "quad"}, "folds": [], "export": ["k"]}
+
+
+def test_seed_plan_and_defaults():
+    plan = parse_plan(SEED)
+    assert plan["bag"]["outline"] == {"disc": {"diameter": 640.0}}
+    assert plan["bag"]["bottom_outline"] is None
+    minimal = parse_plan({"name": "r", "bag": {"outline": {"rectangle": {"width": 3,
+                                                                         "height": 2}}},
+                          "mesh": {"size": 1}})
+    assert minimal["bag"]["gap"] == 0.4 and minimal["mesh"]["elements"] == "quad"
+    assert minimal["export"] == ["k"] and minimal["folds"] == []
+
+
+def with_change(path, value):
+    plan = json.loads(json.dumps(SEED))
+    node = plan
+    for key in path[:-1]:
+        node = node[key]
+    if value is KeyError:
+        del node[path[-1]]
+    else:
+        node[path[-1]] = value
+    return plan
+
+
+@pytest.mark.parametrize("path, value, message", [
+    (("colour",), "red", "plan: unknown key 'colour'"),
+    (("bag", "gap"), -0.4, r"plan.bag.gap: must be greater than 0, got -0.4"),
+    (("bag", "gap"), "0.4", r'plan.bag.gap: expected a number, got "0.4"'),
+    (("bag", "gap"), True, "plan.bag.gap: expected a number, got true"),
+    (("mesh", "size"), 0, "plan.mesh.size: must be greater than 0, got 0"),
+    (("mesh", "elements"), "hex", "plan.mesh.elements: 'hex' is not one of quad, tria"),
+    (("mesh",), KeyError, "plan: missing key 'mesh'"),
+    (("bag", "outline"), {"disc": {"diameter": 640}, "rectangle": {}}, "plan.bag.outline"),
+    (("bag", "outline"), {"ellipse": {"a": 1}}, "unknown outline kind 'ellipse'"),
+    (("bag", "outline"), {"disc": {"radius": 3}}, "plan.bag.outline.disc: unknown key 'radius'"),
+    (("bag", "outline"), {"polygon": {"points": [[0, 0], [1, 0]]}}, "at least 3"),
+    (("bag", "outline"), {"polygon": {"points": [[0, 0], [1, 0], [1]]}},
+     r"plan.bag.outline.polygon.points\[2\]: expected \[x, y\]"),
+    (("bag", "outline"), {"sketch": {"file": "nowhere.FCStd"}}, "file 'nowhere.FCStd' not found"),
+    (("export",), ["k", "pdf"], r"plan.export\[1\]: 'pdf' is not one of k"),
+    (("name",), "../evil", "must be a file name"),
+    (("folds",), [{"point": [0, 0], "direction": [0, 0], "width": 4, "side": "left",
+                   "sense": "clockwise"}], r"plan.folds\[0\].direction: must not be \[0, 0\]"),
+    (("folds",), [{"point": [0, 0], "direction": [0, 1], "width": 4, "side": "up",
+                   "sense": "clockwise"}], r"plan.folds\[0\].side: 'up' is not one of"),
+])
+def test_bad_plans_name_the_offending_value(path, value, message):
+    with pytest.raises(PlanError, match=message):
+        parse_plan(with_change(path, value), base_dir="/nonexistent")
+
+
+def test_load_plan_errors(tmp_path):
+    with pytest.raises(PlanError, match="not found"):
+        load_plan(str(tmp_path / "missing.json"))
+    broken = tmp_path / "broken.json"
+    broken.write_text('{"name": ')
+    with pytest.raises(PlanError, match="not valid JSON"):
+        load_plan(str(broken))
+
+
+def test_sketch_file_is_resolved_relative_to_the_plan(tmp_path):
+    (tmp_path / "outline.FCStd").write_bytes(b"PK")
+    plan_file = tmp_path / "p.json"
+    plan_file.write_text(json.dumps(with_change(("bag", "outline"),
+                                                {"sketch": {"file": "outline.FCStd"}})))
+    plan = load_plan(str(plan_file))
+    assert plan["bag"]["outline"]["sketch"] == {"file": str(tmp_path / "outline.FCStd"),
+                                                "name": "Sketch"}
