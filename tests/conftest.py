@@ -24,8 +24,10 @@ def freecad():
 def doc(freecad, request):
     document = freecad.newDocument("T_" + request.node.name[:40].replace("[", "_")
                                    .replace("]", "_").replace("-", "_"))
+    name = document.Name
     yield document
-    freecad.closeDocument(document.Name)
+    if name in freecad.listDocuments():
+        freecad.closeDocument(name)
 
 
 @pytest.fixture(scope="session")

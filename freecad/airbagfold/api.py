@@ -104,13 +104,26 @@ def layered_mesh(obj):
     return LayeredMeshStore.load(obj)
 
 
-def check(obj):
-    """Raise AirbagFoldError with the reason if the object is in error or has no mesh."""
+def _error_of(obj):
     state = getattr(obj, "State", [])
     if "Invalid" in state or "Error" in state:
-        message = obj.getStatusString() if hasattr(obj, "getStatusString") else "invalid"
-        raise AirbagFoldError(f"{obj.Label}: {message}")
-    if "Touched" in state:
+        return obj.getStatusString() if hasattr(obj, "getStatusString") else "invalid"
+    return None
+
+
+def check(obj):
+    """Raise AirbagFoldError with the reason if the object, or anything it is built from,
+    is in error, or if it has no mesh."""
+    message = _error_of(obj)
+    if message:
+        raise AirbagFoldError(message if message.startswith(obj.Label) else
+                              f"{obj.Label}: {message}")
+    for upstream in obj.OutListRecursive:
+        message = _error_of(upstream)
+        if message:
+            raise AirbagFoldError(f"{obj.Label} is out of date: {upstream.Label} failed: "
+                                  f"{message}")
+    if "Touched" in obj.State:
         raise AirbagFoldError(f"{obj.Label}: needs a recompute")
     if layered_mesh(obj) is None:
         raise AirbagFoldError(f"{obj.Label}: has no mesh yet (recompute the document)")

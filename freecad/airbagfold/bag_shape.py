@@ -42,12 +42,12 @@ def outline_wire(sketch):
     wire.translate(FreeCAD.Vector(0, 0, -box.ZMin))
     points = np.array([(p.x, p.y) for p in wire.discretize(Deflection=0.01 * max(
         box.DiagonalLength, 1e-9) / 100.0)])[:-1]
-    if len(points) < 3 or abs(signed_area(points)) <= 0:
-        raise AirbagFoldError(f"sketch '{label}' encloses no area")
     hits = self_intersections(points)
     if hits:
         x, y = points[hits[0][0]]
         raise AirbagFoldError(f"sketch '{label}' is self-intersecting near ({x:.3f}, {y:.3f}) mm")
+    if len(points) < 3 or abs(signed_area(points)) <= 0:
+        raise AirbagFoldError(f"sketch '{label}' encloses no area")
     if signed_area(points) < 0:
         wire.reverse()
     return wire

@@ -1,0 +1,89 @@
+"""The command line as a user runs it: ./airbagfold run PLAN --out DIR."""
+import json
+import os
+import stat
+import subprocess
+
+import pytest
+
+from conftest import REPO
+
+
+def run_cli(args, tmp_path, timeout=300):
+    """Run ./airbagfold with a PATH whose first python3 is a decoy that always fails."""
+    decoy = tmp_path / "decoy-bin"
+    decoy.mkdir(exist_ok=True)
+    for name in ("python3", "python"):
+        script = decoy / name
+        script.write_text("#!/bin/sh\necho decoy python used >&2\nexit 97\n")
+        script.chmod(script.stat().st_mode | stat.S_IEXEC)
+    env = {"PATH": f"{decoy}:/usr/local/bin:/usr/bin:/bin", "HOME": os.environ["HOME"],
+           "LANG": "C.UTF-8"}
+    return subprocess.run([os.path.join(REPO, "airbagfold")] + args, cwd=tmp_path, env=env,
+                          capture_output=True, text=True, timeout=timeout)
+
+
+def test_demo_plan_runs_and_writes_the_three_files(tmp_path):
+    out = tmp_path / "out"
+    result = run_cli(["run", os.path.join(REPO, "examples", "seed_disc.json"), "--out",
+                      str(out)], tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert "decoy" not in result.stderr
+    assert sorted(os.listdir(out)) == ["report.json", "seed_disc.FCStd", "seed_disc.k"]
+    report = json.loads((out / "report.json").read_text())
+    assert report["closed"] and report["nodes"] > 5000
+    assert "meshing the bag" in result.stderr          # progress is shown
+
+
+def write_plan(tmp_path, plan):
+    path = tmp_path / "plan.json"
+    path.write_text(json.dumps(plan))
+    return str(path)
+
+
+BASE = {"name": "bad", "bag": {"outline": {"disc": {"diameter": 300}}}, "mesh": {"size": 10}}
+
+
+@pytest.mark.parametrize("change, message", [
+    ({"meshing": {}}, "plan: unknown key 'meshing'"),
+    ({"mesh": {"size": -5}}, "plan.mesh.size: must be greater than 0, got -5"),
+    ({"mesh": {"size": 400}}, "ElementSize 400 mm is larger than the bag (300 mm across)"),
+    ({"bag": {"outline": {"sketch": {"file": "missing.FCStd"}}}},
+     "file 'missing.FCStd' not found"),
+    ({"folds": [{"point": [50, 0], "direction": [0, 1], "width": 4, "side": "right",
+                 "sense": "clockwise"}]}, "folding is not available in this version yet"),
+])
+def test_bad_plans_exit_non_zero_and_leave_no_output(tmp_path, change, message):
+    out = tmp_path / "out"
+    result = run_cli(["run", write_plan(tmp_path, {**BASE, **change}), "--out", str(out)],
+                     tmp_path)
+    assert result.returncode == 1
+    assert message in result.stderr
+    assert not out.exists() or os.listdir(out) == []
+
+
+def test_missing_plan_file_and_usage_errors(tmp_path):
+    result = run_cli(["run", "nowhere.json", "--out", "o"], tmp_path)
+    assert result.returncode == 1 and "plan file 'nowhere.json' not found" in result.stderr
+    result = run_cli(["run", "nowhere.json"], tmp_path)
+    assert result.returncode == 2 and "--out" in result.stderr
+
+
+def test_existing_good_outputs_survive_a_failed_run(tmp_path):
+    out = tmp_path / "out"
+    good = {**BASE, "name": "bag"}
+    assert run_cli(["run", write_plan(tmp_path, good), "--out", str(out)],
+                   tmp_path).returncode == 0
+    before = {name: (out / name).read_bytes() for name in os.listdir(out)}
+    failing = {**good, "mesh": {"size": 1000}}
+    assert run_cli(["run", write_plan(tmp_path, failing), "--out", str(out)],
+                   tmp_path).returncode == 1
+    assert {name: (out / name).read_bytes() for name in os.listdir(out)} == before
+
+
+def test_freecad_unit_test_registration_runs_in_freecadcmd(tmp_path):
+    """FreeCAD's own test runner finds the workbench's self-test through Init.py."""
+    result = subprocess.run(["freecadcmd", "-t", "freecad.airbagfold.selftest"],
+                            capture_output=True, text=True, timeout=300, cwd=tmp_path)
+    text = result.stdout + result.stderr
+    assert "Ran 1 test" in text and "\nOK" in text, text[-2000:]
