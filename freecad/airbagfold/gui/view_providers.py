@@ -7,8 +7,10 @@ import FreeCADGui
 
 from .. import icon_path
 
-# FEM's mesh display modes, most readable first (names differ between FreeCAD releases).
-MESH_DISPLAY_MODES = ("Faces, Wireframe & Nodes", "Faces & Wireframe", "Wireframe")
+# FEM's mesh display modes, most readable first: element edges, no node dots (which
+# clutter a fine mesh); names may differ between FreeCAD releases.
+MESH_DISPLAY_MODES = ("Faces & Wireframe", "Faces, Wireframe & Nodes", "Wireframe")
+MESH_COLOUR = (0.80, 0.88, 1.00)  # light fabric blue: black element edges stand out on it
 
 
 class ViewProviderProxy:
@@ -18,6 +20,8 @@ class ViewProviderProxy:
 
     def __init__(self, vobj):
         vobj.Proxy = self
+        # Replacing another proxy (FEM's) on an attached view provider does not call attach().
+        self.attach(vobj)
 
     def attach(self, vobj):
         self.ViewObject = vobj
@@ -55,7 +59,7 @@ class ViewProviderBag(ViewProviderProxy):
         return [s for s in (obj.Outline, obj.BottomOutline) if s is not None]
 
     def updateData(self, obj, prop):
-        if prop in ("Outline", "BottomOutline"):
+        if prop in ("Outline", "BottomOutline") and not _loading(obj):
             _hide(getattr(obj, prop))
 
 
@@ -77,9 +81,21 @@ class ViewProviderBagMesh(ViewProviderProxy):
     def doubleClicked(self, vobj):
         return True  # handled: nothing to edit yet (FEM's Gmsh panel must not open)
 
-    def updateData(self, obj, prop):
-        if prop == "FemMesh" and obj.FemMesh.NodeCount and self.ViewObject.Visibility:
-            _hide(obj.Proxy.bag(obj))
+    def onChanged(self, vobj, prop):
+        # Showing the mesh hides the bag it covers.
+        if prop == "Visibility" and vobj.Visibility and not _loading(vobj.Object):
+            _hide(_bag_of(vobj.Object))
+
+
+def _bag_of(mesh):
+    proxy = getattr(mesh, "Proxy", None)
+    return proxy.bag(mesh) if hasattr(proxy, "bag") else None
+
+
+def _loading(obj):
+    """True while the document is restored or undone: keep the visibilities it brings."""
+    doc = obj.Document
+    return doc.Restoring or doc.Transacting
 
 
 def _hide(obj):
@@ -102,6 +118,7 @@ def attach(obj, kind):
         mode = next((m for m in MESH_DISPLAY_MODES if m in modes), None)
         if mode:
             vobj.DisplayMode = mode
-        _hide(obj.Proxy.bag(obj))
+        vobj.ShapeColor = MESH_COLOUR
+        _hide(_bag_of(obj))
     else:
         raise ValueError(f"unknown view provider kind {kind!r}")

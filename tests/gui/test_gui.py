@@ -1,0 +1,93 @@
+"""The workbench in the real FreeCAD GUI (under Xvfb): commands, undo, view providers and a
+screenshot. gui_session.py does the work inside FreeCAD; this test runs it and judges the
+result file it writes."""
+import json
+import os
+import shutil
+import signal
+import struct
+import subprocess
+import zlib
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[2]
+OUT = REPO / "tests" / "artifacts" / "gui"
+TIMEOUT = 240  # s; a run takes about 10 s
+MOD_LINK = Path.home() / ".local/share/FreeCAD/Mod/AirbagFold"
+
+
+def png_info(path):
+    """(width, height, raw scanline bytes) of a PNG, decoded with zlib only."""
+    data = path.read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n", "not a PNG"
+    pos, idat, header = 8, [], None
+    while pos < len(data):
+        length, kind = struct.unpack(">I4s", data[pos:pos + 8])
+        chunk = data[pos + 8:pos + 8 + length]
+        if kind == b"IHDR":
+            header = struct.unpack(">IIBB", chunk[:10])
+        elif kind == b"IDAT":
+            idat.append(chunk)
+        pos += 12 + length
+    width, height, _, _ = header
+    return width, height, zlib.decompress(b"".join(idat)), sum(map(len, idat))
+
+
+@pytest.fixture(scope="module")
+def session():
+    if not (shutil.which("freecad") and shutil.which("xvfb-run")):
+        pytest.skip("needs the FreeCAD GUI (freecad) and xvfb-run")
+    if not (MOD_LINK / "InitGui.py").is_file():
+        pytest.fail(f"the workbench is not installed as {MOD_LINK}: run tools/setup.sh")
+    shutil.rmtree(OUT, ignore_errors=True)
+    OUT.mkdir(parents=True)
+    env = dict(os.environ, QTWEBENGINE_DISABLE_SANDBOX="1", AIRBAGFOLD_GUI_OUT=str(OUT))
+    command = ["xvfb-run", "-a", "-s", "-screen 0 1280x1024x24", "freecad",
+               str(REPO / "tests" / "gui" / "gui_session.py")]
+    with open(OUT / "freecad.log", "wb") as log:
+        # Own process group: on timeout, kill xvfb-run, Xvfb and FreeCAD together.
+        proc = subprocess.Popen(command, cwd=REPO, env=env, stdout=log,
+                                stderr=subprocess.STDOUT, start_new_session=True)
+        try:
+            proc.wait(timeout=TIMEOUT)
+        except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+            pytest.fail(f"FreeCAD GUI session timed out after {TIMEOUT} s; see {log.name}")
+    result = OUT / "result.json"
+    assert result.is_file(), f"no result file (exit code {proc.returncode}); see {log.name}"
+    return json.loads(result.read_text())
+
+
+def test_session_ran_without_error(session):
+    assert session["error"] is None, session["error"]
+
+
+def test_no_python_errors_in_log(session):
+    # Errors inside view providers or commands are printed, not raised: look for them.
+    log = (OUT / "freecad.log").read_text(errors="replace")
+    assert "Traceback" not in log, log[log.index("Traceback"):][:2000]
+
+
+def test_all_checks_passed(session):
+    failed = {name: c["detail"] for name, c in session["checks"].items() if not c["ok"]}
+    assert not failed
+    assert len(session["checks"]) >= 25, sorted(session["checks"])
+
+
+def test_screenshot_shows_the_mesh(session):
+    path = OUT / "meshed_bag.png"
+    assert path.is_file()
+    width, height, raw, packed = png_info(path)
+    assert (width, height) == (1280, 960)
+    # A one-colour 1280x960 image packs to about 6 kB (ratio ~600) and all its filtered
+    # scanlines are alike; the mesh view packs to about 30 kB with most rows distinct.
+    assert packed > 15_000 and len(raw) / packed < 300, (len(raw), packed)
+    stride = len(raw) // height
+    rows = {raw[i * stride:(i + 1) * stride] for i in range(height)}
+    assert len(rows) > height / 4, len(rows)
+    # Sampled by Qt inside FreeCAD: the bag fills part of the view, black element edges on it.
+    shot = session["screenshot"]
+    assert shot["non_background"] > 0.1 and shot["dark"] > 0.01, shot
