@@ -69,7 +69,7 @@ pip_into() {  # pip_into DIR pkg==ver...
     if PYTHONPATH="$dir" "$py" -c "import importlib.metadata as m, sys; sys.exit(m.version('$name') != '$ver')" 2>/dev/null; then
       continue
     fi
-    say "building $spec into $dir (OpenMesh compiles for a couple of minutes)"
+    say "installing $spec into $dir"; [ "$name" = openmesh ] && say "(OpenMesh compiles from source: a couple of minutes)"
     # --no-deps: numpy/scipy come from Debian; a pip numpy 2.x would shadow them.
     "$py" -m pip install --quiet --disable-pip-version-check --no-deps --upgrade \
       --target "$dir" "$spec"
