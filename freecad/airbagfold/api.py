@@ -20,11 +20,13 @@ from .core.report import mesh_report
 from .features.bag import DEFAULT_GAP, Bag
 from .features.bag_mesh import DEFAULT_SIZE, ELEMENT_TYPES, BagMesh
 from .features.base import LayeredMeshStore
+from .features.fold import DEFAULT_WIDTH, Fold
+from .core.fold import DEFAULT_BEND_RESOLUTION, DEFAULT_CLEARANCE, SENSES, SIDES
 from .gmsh_mesher import gmsh_source_property
 from .io.lsdyna import write_keyword
 
 __all__ = ["disc_outline", "rectangle_outline", "polygon_outline", "outline_from_file",
-           "make_bag", "make_bag_mesh", "layered_mesh", "report", "check", "export_lsdyna",
+           "make_bag", "make_bag_mesh", "add_fold", "layered_mesh", "report", "check", "export_lsdyna",
            "AirbagFoldError"]
 
 
@@ -96,6 +98,49 @@ def make_bag_mesh(bag, size=DEFAULT_SIZE, elements="quad", name="BagMesh"):
     obj.ElementSize = float(size)
     obj.ElementType = elements
     _view_provider(obj, "BagMesh")
+    return obj
+
+
+def _is_mesh_feature(obj):
+    return isinstance(getattr(obj, "Proxy", None), (BagMesh, Fold))
+
+
+def add_fold(base, point, direction, width=DEFAULT_WIDTH, side="right", sense="clockwise",
+             bend_resolution=DEFAULT_BEND_RESOLUTION, clearance=DEFAULT_CLEARANCE,
+             name="Fold"):
+    """Fold feature after `base` (a BagMesh or a Fold).
+
+    point (x, y) and direction (dx, dy) give the fold line in XY (mm); width: distance
+    between the innermost facing layers after the fold (mm); side: 'left' or 'right' of the
+    direction moves; sense: 'anticlockwise' (+180 deg about the direction) or 'clockwise';
+    bend_resolution: element rows per half turn; clearance: least gap kept (mm).
+    """
+    if not _is_mesh_feature(base):
+        raise AirbagFoldError(f"base must be a BagMesh or a Fold, got {base!r}")
+    if side not in SIDES:
+        raise AirbagFoldError(f"side must be 'left' or 'right', got {side!r}")
+    if sense not in SENSES:
+        raise AirbagFoldError(f"sense must be 'anticlockwise' or 'clockwise', got {sense!r}")
+    px, py = (float(v) for v in point)
+    dx, dy = (float(v) for v in direction)
+    if dx == 0 and dy == 0:
+        raise AirbagFoldError("direction must not be (0, 0)")
+    if not float(width) > 0:
+        raise AirbagFoldError(f"width must be greater than 0 mm, got {width}")
+    if not (isinstance(bend_resolution, int) and 1 <= bend_resolution <= 64):
+        raise AirbagFoldError(f"bend_resolution must be a whole number from 1 to 64, "
+                              f"got {bend_resolution!r}")
+    obj = base.Document.addObject("Fem::FemMeshObjectPython", name)
+    Fold(obj)
+    obj.Base = base
+    obj.Point = FreeCAD.Vector(px, py, 0)
+    obj.Direction = FreeCAD.Vector(dx, dy, 0)
+    obj.Width = float(width)
+    obj.Side = side
+    obj.Sense = sense
+    obj.BendResolution = bend_resolution
+    obj.Clearance = float(clearance)
+    _view_provider(obj, "Fold")
     return obj
 
 

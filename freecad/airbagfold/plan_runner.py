@@ -15,7 +15,7 @@ from . import api
 from .core.errors import AirbagFoldError
 from .io.atomic import atomic_write
 from .io.lsdyna import keyword_deck
-from .plan import PlanError, load_plan, parse_plan
+from .plan import load_plan, parse_plan
 
 
 def _console_progress(message):
@@ -49,18 +49,22 @@ def build_document(plan, doc, progress=_console_progress):
               if bag_spec["bottom_outline"] else None)
     bag = api.make_bag(top, bottom, gap=bag_spec["gap"])
     mesh = api.make_bag_mesh(bag, size=plan["mesh"]["size"], elements=plan["mesh"]["elements"])
-    if plan["folds"]:
-        raise PlanError(f"plan.folds: folding is not available in this version yet; "
-                        f"remove the {len(plan['folds'])} fold(s) to mesh the flat bag")
-    progress(f"meshing the bag (Gmsh, element size {plan['mesh']['size']:g} mm)")
+    last = mesh
+    for i, fold in enumerate(plan["folds"]):
+        options = {k: fold[k] for k in ("bend_resolution", "clearance") if k in fold}
+        last = api.add_fold(last, fold["point"], fold["direction"], width=fold["width"],
+                            side=fold["side"], sense=fold["sense"], name=f"Fold{i + 1:03d}",
+                            **options)
+    progress(f"meshing the bag (Gmsh, element size {plan['mesh']['size']:g} mm)"
+             + (f" and folding it {len(plan['folds'])} times" if plan["folds"] else ""))
     started = time.time()
     doc.recompute()
     error = _first_error(doc)
     if error:
         raise AirbagFoldError(error)
-    progress(f"meshed the bag in {time.time() - started:.1f} s: "
-              f"{mesh.NodeCount} nodes, {mesh.ElementCount} elements")
-    return mesh
+    progress(f"meshed and folded in {time.time() - started:.1f} s: "
+              f"{last.NodeCount} nodes, {last.ElementCount} elements")
+    return last
 
 
 def run_plan(plan, out_dir, progress=_console_progress):

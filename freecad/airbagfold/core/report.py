@@ -3,9 +3,41 @@ import numpy as np
 
 from .geometry import element_areas, enclosed_volume
 from .halfedge import manifold_report
-from .layered_mesh import KIND_FLAT, PART_NAMES
+from .layered_mesh import KIND_FLAT, KIND_NAMES, PART_NAMES
 from .quality import quality_summary
-from .topology import duplicate_node_pairs, edge_use_report, inconsistent_edge_count
+from .topology import directed_edges, duplicate_node_pairs, edge_use_report, inconsistent_edge_count
+
+
+def layer_count(mesh, tolerance=1e-6):
+    """Distinct heights of the flat-layer elements (a folded package's layer count)."""
+    flat = mesh.elements[mesh.kind == KIND_FLAT]
+    if len(flat) == 0:
+        return 0
+    z = mesh.positions[flat[:, 0], 2]
+    scale = max(float(np.ptp(mesh.positions[:, 2])), 1.0)
+    return int(len(np.unique(np.round(z / (tolerance * scale)))))
+
+
+def edge_strain(mesh):
+    """|l - l_ref| / l_ref of every edge, grouped by the kinds of the elements sharing it: an
+    edge counts as flat only when all its elements are flat, else under its connector kind."""
+    pairs, owner = directed_edges(mesh.elements)
+    n = np.int64(mesh.n_nodes)
+    keys = np.minimum(pairs[:, 0], pairs[:, 1]) * n + np.maximum(pairs[:, 0], pairs[:, 1])
+    uniq, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
+    kind = np.zeros(len(uniq), dtype=np.int8)
+    np.maximum.at(kind, inverse, mesh.kind[owner])
+    a, b = pairs[first, 0], pairs[first, 1]
+    length = np.linalg.norm(mesh.positions[a] - mesh.positions[b], axis=1)
+    ref = np.linalg.norm(mesh.reference[a] - mesh.reference[b], axis=1)
+    strain = np.abs(length - ref) / np.maximum(ref, 1e-300)
+    out = {}
+    for code, name in KIND_NAMES.items():
+        sel = strain[kind == code]
+        out[name] = {"edges": int(len(sel)),
+                     "max_percent": float(100 * sel.max()) if len(sel) else None,
+                     "p99_percent": float(100 * np.percentile(sel, 99)) if len(sel) else None}
+    return out
 
 
 def mesh_report(mesh, duplicate_tolerance=1e-4):
@@ -42,6 +74,10 @@ def mesh_report(mesh, duplicate_tolerance=1e-4):
             "panels": quality_summary(mesh.positions, mesh.elements[flat]),
             "connectors": quality_summary(mesh.positions, mesh.elements[~flat]),
         },
+        "edge_strain": edge_strain(mesh),
+        "layers": layer_count(mesh),
+        "elements_by_kind": {name: int(np.count_nonzero(mesh.kind == code))
+                             for code, name in KIND_NAMES.items()},
         "bounding_box_mm": [lo.tolist(), hi.tolist()],
         "extent_mm": (hi - lo).tolist(),
     }

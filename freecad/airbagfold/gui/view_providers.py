@@ -87,6 +87,12 @@ class ViewProviderBagMesh(ViewProviderProxy):
             _hide(_bag_of(vobj.Object))
 
 
+class ViewProviderFold(ViewProviderBagMesh):
+    """Fold result: drawn by FEM's mesh view provider; showing it hides its Base."""
+
+    ICON = "AirbagFold_Fold"
+
+
 def _bag_of(mesh):
     proxy = getattr(mesh, "Proxy", None)
     return proxy.bag(mesh) if hasattr(proxy, "bag") else None
@@ -104,7 +110,7 @@ def _hide(obj):
 
 
 def attach(obj, kind):
-    """Give a new Bag or BagMesh object its view provider (called by the api when GuiUp)."""
+    """Give a new Bag, BagMesh or Fold object its view provider (called by the api when GuiUp)."""
     vobj = obj.ViewObject
     if vobj is None:
         return
@@ -112,8 +118,8 @@ def attach(obj, kind):
         ViewProviderBag(vobj)
         for sketch in (obj.Outline, obj.BottomOutline):
             _hide(sketch)
-    elif kind == "BagMesh":
-        ViewProviderBagMesh(vobj)
+    elif kind in ("BagMesh", "Fold"):
+        (ViewProviderBagMesh if kind == "BagMesh" else ViewProviderFold)(vobj)
         modes = vobj.listDisplayModes()
         mode = next((m for m in MESH_DISPLAY_MODES if m in modes), None)
         if mode:

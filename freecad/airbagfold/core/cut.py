@@ -1,0 +1,215 @@
+"""Conforming cuts of a layered mesh along the zero level sets of nodal fields.
+
+The fold engine cuts along fields such as t - k*pi*rho/N so that element boundaries lie on
+the bend lines.  A field is interpolated linearly along edges: every edge whose end values
+have opposite signs gets one new node, shared by the elements using it, and each crossed
+element is replaced by pieces that keep its node order, so a closed, consistently oriented
+mesh stays closed and consistently oriented.  Elements are linear, so interpolating the
+reference positions the same way keeps them exact.
+
+Each crossed element is split by a table indexed by its node signs (built once below), so
+the work per cut is a handful of numpy operations per sign pattern, never per element.
+"""
+import itertools
+
+import numpy as np
+
+from .errors import AirbagFoldError
+from .geometry import element_vector_areas
+from .layered_mesh import LayeredMesh
+
+# Local vertex ids in the split tables: 0-3 are the element's nodes, 4 + i is the new node
+# on its side i (from node i to node i + 1, cyclically).
+
+
+def _pentagon_splits(p):
+    """The five ways to split a pentagon into a triangle and a quad along a diagonal."""
+    return [[(p[i], p[(i + 1) % 5], p[(i + 2) % 5]),
+             (p[(i + 2) % 5], p[(i + 3) % 5], p[(i + 4) % 5], p[i])] for i in range(5)]
+
+
+def _splits(signs):
+    """Alternative splits of an element whose nodes have these signs (-1, 0, 1; both -1
+    and 1 present): a list of alternatives, each a list of pieces in the element's order."""
+    k = len(signs)
+    poly, val = [], []
+    for i in range(k):
+        poly.append(i)
+        val.append(signs[i])
+        if signs[i] * signs[(i + 1) % k] < 0:
+            poly.append(4 + i)
+            val.append(0)
+    nz = [v for v in val if v]
+    if sum(nz[j] != nz[j - 1] for j in range(len(nz))) == 4:
+        # saddle quad (+-+-): four corner triangles around the quad of the new nodes
+        return [[(7, 0, 4), (4, 1, 5), (5, 2, 6), (6, 3, 7), (4, 5, 6, 7)]]
+    # rotate so the polygon starts with its run of positive nodes
+    size = len(poly)
+    start = next(j for j in range(size) if val[j] > 0 and
+                 next(val[(j - d) % size] for d in range(1, size) if val[(j - d) % size]) < 0)
+    poly, val = poly[start:] + poly[:start], val[start:] + val[:start]
+    last_plus = max(j for j, v in enumerate(val) if v > 0)
+    first_minus = min(j for j, v in enumerate(val) if v < 0)
+    last_minus = max(j for j, v in enumerate(val) if v < 0)
+    alternatives = []
+    # the cut runs from a zero vertex between the runs to one between the runs on the other
+    # side; with two zero nodes in a row (snapped nodes) either may be the end
+    for z1 in range(last_plus + 1, first_minus):
+        for z2 in range(last_minus + 1, size):
+            pieces = [tuple(poly[z2:] + poly[:z1 + 1]), tuple(poly[z1:z2 + 1])]
+            assert all(len(q) <= 5 for q in pieces)
+            options = [_pentagon_splits(q) if len(q) == 5 else [[q]] for q in pieces]
+            for combo in itertools.product(*options):
+                alternatives.append([q for part in combo for q in part])
+    return alternatives
+
+
+def _table(k):
+    """Sign-pattern code (sum of (sign + 1) * 3**i) -> alternative splits, k-node elements."""
+    table = {}
+    for signs in itertools.product((-1, 0, 1), repeat=k):
+        if 1 in signs and -1 in signs:
+            table[sum((s + 1) * 3 ** i for i, s in enumerate(signs))] = _splits(signs)
+    return table
+
+
+_TABLES = {3: _table(3), 4: _table(4)}
+
+
+def _piece_quality(positions, pieces, normal):
+    """Worst corner of each piece: the sine of its angle, signed along the parent's normal,
+    so sharp corners, nearly straight ones (a quad collapsing) and dents all score low."""
+    p = positions[pieces]
+    u, v = np.roll(p, -1, axis=1) - p, np.roll(p, 1, axis=1) - p
+    sine = np.einsum("gkj,gj->gk", np.cross(u, v), normal)
+    lengths = np.linalg.norm(u, axis=2) * np.linalg.norm(v, axis=2)
+    return (sine / np.maximum(lengths, 1e-300)).min(axis=1)
+
+
+def _interpolate(values, lo, hi, s):
+    va, vb = values[lo], values[hi]
+    return va + (s.reshape((-1,) + (1,) * (values.ndim - 1))) * (vb - va)
+
+
+def _cut_once(mesh, values, which, snap, snap_limit=np.inf):
+    """Cut by values[which]; returns (mesh, parent of each element, values on new nodes)."""
+    el, n, m = mesh.elements, mesh.n_nodes, mesh.n_elements
+    f = values[which]
+    tri = el[:, 3] < 0
+    # side i runs from a[:, i] to b[:, i]; a triangle's missing side 3 is a dummy self-edge
+    a = np.where(el < 0, el[:, :1], el)
+    b = np.roll(a, -1, axis=1)
+    b[tri, 2] = a[tri, 0]
+    b[tri, 3] = a[tri, 0]
+
+    # snap: a node within snap * (its largest edge variation) of the line counts as on it,
+    # so no new node comes closer than snap * edge length to an old one (no slivers)
+    fa, fb = f[a], f[b]
+    # (an edge-relative 1e-9 at least, so snap=0 still gives no zero-area pieces)
+    scale = np.minimum(max(snap, 1e-9) * np.abs(fa - fb), snap_limit)
+    scale = np.maximum(scale, 1e-9 * np.abs(fa - fb))
+    on_line = np.zeros(n, dtype=bool)
+    on_line[a[np.abs(fa) <= scale]] = True
+    on_line[b[np.abs(fb) <= scale]] = True
+    sign = np.where(on_line, 0, np.sign(f)).astype(np.int8)
+
+    sa = sign[a]
+    crossed = sa * sign[b] < 0
+    cut = (sa.max(axis=1) > 0) & (sa.min(axis=1) < 0)
+    if not cut.any():
+        return mesh, np.arange(m), values
+
+    # one new node per crossed undirected edge, computed from its (lower, higher) node pair
+    # so both elements on the edge get the identical node
+    lo = np.minimum(a[crossed], b[crossed])
+    hi = np.maximum(a[crossed], b[crossed])
+    keys, inverse = np.unique(lo * np.int64(n) + hi, return_inverse=True)
+    lo, hi = keys // n, keys % n
+    s = f[lo] / (f[lo] - f[hi])
+    new_values = [np.concatenate([v, _interpolate(v, lo, hi, s)]) for v in values]
+    new_values[which][n:] = 0.0
+    positions = np.concatenate([mesh.positions, _interpolate(mesh.positions, lo, hi, s)])
+    reference = np.concatenate([mesh.reference, _interpolate(mesh.reference, lo, hi, s)])
+    side_node = np.full((m, 4), -1, dtype=np.int64)
+    side_node[crossed] = n + inverse
+
+    # group the crossed elements by sign pattern and split each group by its table entry
+    idx = np.flatnonzero(cut)
+    digits = (sa[idx].astype(np.int64) + 1) * (3 ** np.arange(4))
+    digits[tri[idx], 3] = 0
+    group = digits.sum(axis=1) + 81 * tri[idx]      # triangle codes are below 27
+    pieces, owners = [], []
+    for g in np.unique(group):
+        rows = idx[group == g]
+        local = np.concatenate([el[rows], side_node[rows]], axis=1)
+        alternatives = _TABLES[3 if g >= 81 else 4][g % 81]
+        if len(alternatives) == 1:
+            best = np.zeros(len(rows), dtype=np.int64)
+        else:
+            # pentagons (and cuts ending at one of two snapped nodes): best-shaped split
+            normal = element_vector_areas(positions, el[rows])
+            normal /= np.maximum(np.linalg.norm(normal, axis=1), 1e-300)[:, None]
+            quality = [np.min([_piece_quality(positions, local[:, list(q)], normal)
+                               for q in alt], axis=0) for alt in alternatives]
+            best = np.argmax(quality, axis=0)
+        for k, alt in enumerate(alternatives):
+            sel = best == k
+            if not sel.any():
+                continue
+            for q in alt:
+                piece = np.full((np.count_nonzero(sel), 4), -1, dtype=np.int64)
+                piece[:, :len(q)] = local[sel][:, list(q)]
+                pieces.append(piece)
+                owners.append(rows[sel])
+    keep = np.flatnonzero(~cut)
+    parent = np.concatenate([keep] + owners)
+    elements = np.concatenate([el[keep]] + pieces)
+    out = LayeredMesh(positions, reference, elements, mesh.part[parent], mesh.kind[parent])
+    return out, parent, new_values
+
+
+def cut_mesh(mesh, fields, snap=0.2, carry=(), snap_limit=None):
+    """Cut the mesh conformingly along the zero level set of each field in turn.
+
+    fields: nodal scalar arrays (n,), linear along edges.  Nodes with |f| at most snap
+    times their largest |f| difference over an incident edge count as on the line (they
+    do not move), so new nodes keep at least snap * edge length from old ones.
+    carry: further nodal arrays, (n,) or (n, d), interpolated onto the new nodes but not
+    cut along (e.g. the fold's t and rho).
+    snap_limit: optional absolute cap of the snap distance (in field units), one value per
+    field or one for all: where lines are close together (bend rows), a node must not be
+    taken as lying on a line farther than a fraction of the row spacing.
+
+    Returns (new mesh, info): old nodes keep their numbers, new ones are appended; uncut
+    elements come first in their order, then the pieces grouped by parent.  info has
+    "fields" and "carry" (the arrays on the new mesh's nodes), "parent" (original element
+    of each output element) and "new_nodes".
+    """
+    n = mesh.n_nodes
+    if isinstance(fields, np.ndarray) and fields.ndim == 1:
+        fields = [fields]
+    values = [np.asarray(v, dtype=np.float64) for v in list(fields) + list(carry)]
+    for i, v in enumerate(values):
+        if v.shape[:1] != (n,) or (i < len(fields) and v.ndim != 1):
+            raise AirbagFoldError(f"nodal array {i} has shape {v.shape}, expected ({n},)"
+                                  + ("" if i < len(fields) else " or (n, d)"))
+    if not 0.0 <= snap < 0.5:
+        raise AirbagFoldError(f"snap must lie in [0, 0.5), got {snap}")
+    parent = np.arange(mesh.n_elements)
+    out = mesh
+    limits = np.broadcast_to(np.inf if snap_limit is None else np.asarray(snap_limit, float),
+                             (len(fields),))
+    for which in range(len(fields)):
+        out, par, values = _cut_once(out, values, which, snap, limits[which])
+        parent = parent[par]
+    if out is mesh:                                 # nothing cut: do not share arrays
+        return mesh.copy(), {"fields": [v.copy() for v in values[:len(fields)]],
+                             "carry": [v.copy() for v in values[len(fields):]],
+                             "parent": parent, "new_nodes": 0}
+    # uncut elements first in their order, then the pieces grouped by original element
+    order = np.lexsort((parent, np.bincount(parent)[parent] > 1))
+    parent = parent[order]
+    out = LayeredMesh(out.positions, out.reference, out.elements[order], out.part[order],
+                      out.kind[order])
+    return out, {"fields": values[:len(fields)], "carry": values[len(fields):],
+                 "parent": parent, "new_nodes": out.n_nodes - n}

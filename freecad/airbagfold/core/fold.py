@@ -1,0 +1,265 @@
+"""One fold of a layered mesh: the fold engine.
+
+Geometry (DESIGN.md "A fold"): the fold line is a point P and a direction D in XY; N = Z x D.
+The moving part is the material with t > 0, t = s (X - P).N, s = +1 for side 'left' and -1
+for 'right'. 'over' folds (left + anticlockwise, right + clockwise) turn it over the top of
+the stack, the others under the bottom.
+
+Every moving point bends about one axis parallel to D at height z_c (the stack's top plus
+half the width, or its bottom minus half the width), at the radius its height gives,
+R = |z_c - z|, so layers keep their spacing and never cross. A half turn is a polygon of
+`bend_resolution` chords whose vertices sit at the same angles on every layer (concentric,
+similar polygons). Material runs along it at the rate set by a nodal field rho: a point at
+distance t from the line lies at angle pi t / (pi rho) of the half turn, and beyond t = pi rho
+it lies on the folded flat, mirrored. With rho = R sinc(pi / 2N) every chord is exactly as
+long as the material it carries: the layer folds isometrically.
+
+Layers at different heights need different lengths of fabric in the bend, so their folded
+flats end staggered. Where two layers are joined on the moving side (rim strip, bends of
+earlier folds), the joining connector must be carried without strain: its nodes all take one
+common rho (the mean of theirs), so the connector maps rigidly (homothetically) through the
+bend. rho elsewhere is the smoothest field between those values and the isometric values
+near the fold line (a sparse Laplace solve), which spreads the stagger as small in-plane
+shear over the panels (transient patches) instead of tearing one row of connector elements.
+The mesh is first cut (conforming, see cut.py) along the level sets t = k pi rho / N, so
+that mesh lines follow the bend boundaries and every element lies within one chord.
+"""
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.sparse.csgraph import connected_components
+from scipy.sparse.linalg import spsolve
+
+from .cut import cut_mesh
+from .errors import AirbagFoldError
+from .geometry import element_areas
+from .layered_mesh import KIND_BEND, KIND_FLAT, KIND_TRANSIENT, LayeredMesh
+from .topology import unique_edges
+
+SIDES = ("left", "right")
+SENSES = ("anticlockwise", "clockwise")
+DEFAULT_BEND_RESOLUTION = 4     # chords per half turn
+DEFAULT_CLEARANCE = 0.2         # mm
+TRANSIENT_TOLERANCE = 1e-6
+SNAP_ROWS = 0.05                # a node within this fraction of a bend row counts as on it      # relative deviation of rho that marks a transient patch
+
+
+@dataclass
+class FoldSpec:
+    point: tuple                # (x, y) mm, a point of the fold line
+    direction: tuple            # (dx, dy), the fold line's direction
+    width: float                # mm, distance between the innermost facing layers
+    side: str = "right"         # 'left' or 'right': the part that moves
+    sense: str = "clockwise"    # 'anticlockwise' (+180 deg about D) or 'clockwise'
+    bend_resolution: int = DEFAULT_BEND_RESOLUTION
+    clearance: float = DEFAULT_CLEARANCE
+
+    def validate(self):
+        p = np.asarray(self.point, dtype=float)
+        d = np.asarray(self.direction, dtype=float)
+        if p.shape != (2,) or not np.all(np.isfinite(p)):
+            raise AirbagFoldError(f"fold point must be (x, y), got {self.point!r}")
+        if d.shape != (2,) or not np.all(np.isfinite(d)) or np.hypot(*d) == 0:
+            raise AirbagFoldError(f"fold direction must be a non-zero (dx, dy), "
+                                  f"got {self.direction!r}")
+        if self.side not in SIDES:
+            raise AirbagFoldError(f"fold side must be 'left' or 'right', got {self.side!r}")
+        if self.sense not in SENSES:
+            raise AirbagFoldError(f"fold sense must be 'anticlockwise' or 'clockwise', "
+                                  f"got {self.sense!r}")
+        if not (isinstance(self.bend_resolution, (int, np.integer))
+                and self.bend_resolution >= 1):
+            raise AirbagFoldError(f"bend resolution must be a whole number >= 1, "
+                                  f"got {self.bend_resolution!r}")
+        if not self.clearance > 0:
+            raise AirbagFoldError(f"clearance must be greater than 0 mm, got {self.clearance}")
+        if not self.width >= self.clearance:
+            raise AirbagFoldError(f"fold width {self.width:g} mm is below the clearance "
+                                  f"{self.clearance:g} mm")
+
+    @property
+    def over(self):
+        return (self.side == "left") == (self.sense == "anticlockwise")
+
+
+def _frame(spec):
+    p = np.array([spec.point[0], spec.point[1], 0.0])
+    d = np.array([spec.direction[0], spec.direction[1], 0.0])
+    d /= np.linalg.norm(d)
+    n = np.cross([0.0, 0.0, 1.0], d)
+    s = 1.0 if spec.side == "left" else -1.0
+    return p, d, n, s
+
+
+def _sinc(x):
+    return np.sin(x) / x
+
+
+def _node_areas(mesh):
+    """Dual area of each node: a share of each element it belongs to."""
+    area = element_areas(mesh.positions, mesh.elements)
+    count = np.where(mesh.is_triangle, 3, 4)
+    el = mesh.elements
+    out = np.zeros(mesh.n_nodes)
+    valid = el >= 0
+    np.add.at(out, el[valid], np.broadcast_to((area / count)[:, None], el.shape)[valid])
+    return out
+
+
+def solve_rho(mesh, t, radius_eff, moving, bend_zone):
+    """The rate field rho (mm) on every node (see the module doc).
+
+    Connector nodes on the moving side are fixed at their connector's mean isometric value;
+    nodes of flat layers near the fold line are pulled to their own isometric value; the rest
+    follows by least squared gradient (graph Laplacian), solved sparse.
+    """
+    n = mesh.n_nodes
+    rho = radius_eff.copy()
+    connector_el = (mesh.kind != KIND_FLAT)
+    el_nodes_moving = np.where(mesh.elements >= 0, moving[np.maximum(mesh.elements, 0)], True)
+    conn_el = connector_el & el_nodes_moving.any(axis=1)
+    fixed = np.zeros(n, dtype=bool)
+    if conn_el.any():
+        edges, _ = unique_edges(mesh.elements[conn_el], n)
+        edges = edges[moving[edges[:, 0]] & moving[edges[:, 1]]]
+        conn_nodes = np.zeros(n, dtype=bool)
+        ce = mesh.elements[conn_el]
+        conn_nodes[ce[ce >= 0]] = True
+        conn_nodes &= moving
+        graph = sp.coo_matrix((np.ones(len(edges)), (edges[:, 0], edges[:, 1])), shape=(n, n))
+        _, labels = connected_components(graph, directed=False)
+        comp = labels[conn_nodes]
+        sums = np.bincount(comp, weights=radius_eff[conn_nodes])
+        counts = np.bincount(comp)
+        rho[conn_nodes] = (sums / np.maximum(counts, 1))[comp]
+        fixed = conn_nodes
+    free = moving & ~fixed
+    if not free.any():
+        return rho
+    edges, _ = unique_edges(mesh.elements, n)
+    edges = edges[moving[edges[:, 0]] & moving[edges[:, 1]]]
+    index = -np.ones(n, dtype=np.int64)
+    index[free] = np.arange(np.count_nonzero(free))
+    m = np.count_nonzero(free)
+    a, b = edges[:, 0], edges[:, 1]
+    # Laplacian rows for free nodes: sum_j w (rho_i - rho_j); fixed neighbours go right
+    diag = np.zeros(m)
+    rhs = np.zeros(m)
+    rows, cols = [], []
+    for i, j in ((a, b), (b, a)):
+        fi = free[i]
+        np.add.at(diag, index[i[fi]], 1.0)
+        fj = free[j] & fi
+        rows.append(index[i[fj]])
+        cols.append(index[j[fj]])
+        fx = fi & ~free[j]
+        np.add.at(rhs, index[i[fx]], rho[j[fx]])
+    # pull toward isometry near the fold line, weighted like strain energy (area / (pi R)^2)
+    pull = np.where(bend_zone, _node_areas(mesh) / (np.pi * radius_eff) ** 2, 0.0)
+    pull = pull + 1e-9 * (1.0 + pull.max(initial=0.0))      # keeps isolated parts regular
+    diag += pull[free]
+    rhs += pull[free] * radius_eff[free]
+    rows, cols = np.concatenate(rows), np.concatenate(cols)
+    matrix = sp.csr_matrix((np.concatenate([diag, -np.ones(len(rows))]),
+                            (np.concatenate([np.arange(m), rows]),
+                             np.concatenate([np.arange(m), cols]))), shape=(m, m))
+    rho[free] = spsolve(matrix.tocsc(), rhs)
+    return rho
+
+
+def fold(mesh, spec):
+    """Fold `mesh` (a LayeredMesh) by `spec` (a FoldSpec); returns the new LayeredMesh."""
+    spec.validate()
+    p, d, nvec, s = _frame(spec)
+    n_rows = int(spec.bend_resolution)
+    x = mesh.positions
+    t = s * ((x - p) @ nvec)
+    scale = max(float(np.ptp(x, axis=0).max()), 1e-9)
+    eps = 1e-9 * scale
+    moving = t > eps
+    if not moving.any():
+        raise AirbagFoldError("the fold line leaves nothing to move: the whole bag lies on the "
+                              f"stationary side of the line through {tuple(spec.point)}")
+    if moving.all() or not (t < -eps).any():
+        raise AirbagFoldError("the fold line misses the bag: the whole bag would move "
+                              f"(line through {tuple(spec.point)})")
+    reach = float(t.max())
+    footprint = t >= -reach - eps
+    z = x[:, 2]
+    if spec.over:
+        z_c = float(z[footprint].max()) + 0.5 * spec.width
+        radius = z_c - z
+    else:
+        z_c = float(z[footprint].min()) - 0.5 * spec.width
+        radius = z - z_c
+    chord_factor = _sinc(np.pi / (2 * n_rows))
+    radius_eff = radius * chord_factor
+    innermost = 0.5 * spec.width * chord_factor
+    if reach < np.pi * innermost:
+        raise AirbagFoldError(
+            f"the part beyond the fold line is only {reach:.3g} mm wide, less than the "
+            f"{np.pi * innermost:.3g} mm the bend needs: too small to fold with width "
+            f"{spec.width:g} mm")
+    bend_zone = moving & (t <= np.pi * radius_eff + _edge_scale(mesh))
+    rho = solve_rho(mesh, t, radius_eff, moving, bend_zone)
+
+    # cut along t = k pi rho / N (k = 0..N); rho rides along as a field that is never zero
+    fields = [t - (k / n_rows) * np.pi * rho for k in range(n_rows + 1)]
+    row_spacing = np.pi * float(np.min(rho[moving])) / n_rows
+    cut, info = cut_mesh(mesh, fields, carry=[rho], snap_limit=SNAP_ROWS * row_spacing)
+    rho = info["carry"][0]
+    x = cut.positions
+    t = s * ((x - p) @ nvec)
+    v = (x - p) @ d
+    z = x[:, 2]
+    radius = (z_c - z) if spec.over else (z - z_c)
+    moving = t > eps
+
+    # map moving nodes: chords of the half turn, then the mirrored flat
+    phase = np.clip(t / (np.pi * rho), 0.0, None)           # 0..1 in the bend, >1 beyond
+    in_bend = moving & (phase < 1.0)
+    k = np.clip(np.floor(phase * n_rows + 1e-9), 0, n_rows - 1)
+    frac = np.clip(phase * n_rows - k, 0.0, 1.0)
+    a0 = k * np.pi / n_rows
+    a1 = (k + 1) * np.pi / n_rows
+    u0, w0 = np.sin(a0), -np.cos(a0)
+    u1, w1 = np.sin(a1), -np.cos(a1)
+    bend_t = radius * (u0 + (u1 - u0) * frac)
+    bend_z = radius * (w0 + (w1 - w0) * frac)
+    flat_t = -(t - np.pi * rho)
+    new_t = np.where(in_bend, bend_t, flat_t)
+    lift = np.where(in_bend, bend_z, radius)                  # along +z for over folds
+    new_z = z_c + lift if spec.over else z_c - lift
+    new_t = np.where(moving, new_t, t)
+    new_z = np.where(moving, new_z, z)
+    positions = p + v[:, None] * d + (s * new_t)[:, None] * nvec
+    positions[:, 2] = new_z
+    positions[~moving] = x[~moving]
+
+    # flipped over: reverse moving elements' node order?  No: a rigid half turn keeps the
+    # orientation of the surface (it is a rotation), so node order stays.
+    kind = cut.kind.copy()
+    el = cut.elements
+    safe = np.maximum(el, 0)
+    el_phase = np.where(el >= 0, phase[safe], np.nan)
+    el_moving = np.where(el >= 0, moving[safe], False).any(axis=1)
+    mid_phase = np.nanmean(el_phase, axis=1)
+    in_bend_el = el_moving & (mid_phase < 1.0) & (mid_phase > 0.0)
+    iso = (radius * chord_factor)
+    dev = np.abs(rho / np.maximum(iso, 1e-12) - 1.0)
+    el_dev = np.where(el >= 0, dev[safe], 0.0).max(axis=1)
+    flat = kind == KIND_FLAT
+    kind[flat & in_bend_el] = KIND_BEND
+    kind[(kind == KIND_FLAT) & el_moving & (el_dev > TRANSIENT_TOLERANCE)] = KIND_TRANSIENT
+    kind[(kind == KIND_BEND) & in_bend_el & (el_dev > TRANSIENT_TOLERANCE) & flat] = \
+        KIND_TRANSIENT
+    return LayeredMesh(positions, cut.reference, cut.elements, cut.part, kind)
+
+
+def _edge_scale(mesh):
+    edges, _ = unique_edges(mesh.elements, mesh.n_nodes)
+    if len(edges) == 0:
+        return 0.0
+    return float(np.median(np.linalg.norm(mesh.positions[edges[:, 0]]
+                                          - mesh.positions[edges[:, 1]], axis=1)))

@@ -1,0 +1,91 @@
+"""Fold: one parametric fold of the mesh of its Base (a BagMesh or the previous Fold).
+
+Its result is a FEM mesh plus layered data, like BagMesh's. Editing the Base or any
+parameter recomputes it, and every Fold downstream after it, through FreeCAD's dependency
+graph. A failing fold goes into FreeCAD's error state with the reason; its Base is untouched.
+"""
+import FreeCAD
+
+from ..core.errors import AirbagFoldError
+from ..core.fold import (DEFAULT_BEND_RESOLUTION, DEFAULT_CLEARANCE, SENSES, SIDES, FoldSpec,
+                         fold)
+from ..core.report import layer_count
+from ..core.geometry import element_areas
+from ..femmesh_convert import to_femmesh
+from .base import FeatureProxy, LayeredMeshStore, add_property
+
+DEFAULT_WIDTH = 4.0  # mm
+
+
+class Fold(FeatureProxy):
+    Type = "AirbagFold::Fold"
+
+    def add_properties(self, obj):
+        add_property(obj, "App::PropertyLink", "Base", "Fold",
+                     "The mesh to fold: a BagMesh or the previous Fold")
+        add_property(obj, "App::PropertyVectorDistance", "Point", "Fold",
+                     "A point of the fold line (its Z is ignored)")
+        add_property(obj, "App::PropertyVector", "Direction", "Fold",
+                     "Direction of the fold line in XY", FreeCAD.Vector(0, 1, 0))
+        add_property(obj, "App::PropertyLength", "Width", "Fold",
+                     "Distance between the two innermost layers that face each other after "
+                     "the fold", DEFAULT_WIDTH)
+        if add_property(obj, "App::PropertyEnumeration", "Side", "Fold",
+                        "The part that moves: left (X-P).N > 0 or right, N = Z x Direction"):
+            obj.Side = list(SIDES)
+            obj.Side = "right"
+        if add_property(obj, "App::PropertyEnumeration", "Sense", "Fold",
+                        "anticlockwise: +180 deg about Direction (right-hand rule); "
+                        "clockwise: -180 deg. left+anticlockwise and right+clockwise fold "
+                        "over the top"):
+            obj.Sense = list(SENSES)
+            obj.Sense = "clockwise"
+        if add_property(obj, "App::PropertyIntegerConstraint", "BendResolution", "Fold",
+                        "Element rows across a half turn of the bend"):
+            obj.BendResolution = (DEFAULT_BEND_RESOLUTION, 1, 64, 1)
+        add_property(obj, "App::PropertyLength", "Clearance", "Fold",
+                     "Least distance kept between layers that do not touch on the fabric",
+                     DEFAULT_CLEARANCE)
+        LayeredMeshStore.add_property(obj)
+        add_property(obj, "App::PropertyFloat", "AreaChange", "Result",
+                     "Fabric area change against the unfolded bag, percent", read_only=True)
+        add_property(obj, "App::PropertyInteger", "LayerCount", "Result",
+                     "Distinct heights of flat layers", read_only=True)
+        add_property(obj, "App::PropertyVector", "Extent", "Result",
+                     "Size of the folded package along X, Y, Z (mm)", read_only=True)
+        add_property(obj, "App::PropertyInteger", "NodeCount", "Result", "Nodes",
+                     read_only=True)
+        add_property(obj, "App::PropertyInteger", "ElementCount", "Result", "Shell elements",
+                     read_only=True)
+
+    def bag(self, obj):
+        """What this result covers in the 3D view (the view provider hides it)."""
+        return obj.Base
+
+    def spec(self, obj):
+        return FoldSpec(point=(obj.Point.x, obj.Point.y),
+                        direction=(obj.Direction.x, obj.Direction.y),
+                        width=float(obj.Width.Value), side=obj.Side, sense=obj.Sense,
+                        bend_resolution=int(obj.BendResolution),
+                        clearance=float(obj.Clearance.Value))
+
+    def execute(self, obj):
+        if obj.Base is None:
+            raise AirbagFoldError(f"{obj.Label}: no Base mesh is linked")
+        base = LayeredMeshStore.load(obj.Base)
+        if base is None:
+            raise AirbagFoldError(f"{obj.Label}: the Base '{obj.Base.Label}' has no mesh")
+        try:
+            mesh = fold(base, self.spec(obj))
+        except AirbagFoldError as exc:
+            raise AirbagFoldError(f"{obj.Label}: {exc}") from None
+        LayeredMeshStore.store(obj, mesh)
+        obj.FemMesh = to_femmesh(mesh)
+        area = element_areas(mesh.positions, mesh.elements).sum()
+        ref = element_areas(mesh.reference, mesh.elements).sum()
+        obj.AreaChange = float(100.0 * (area - ref) / ref)
+        obj.LayerCount = layer_count(mesh)
+        lo, hi = mesh.positions.min(axis=0), mesh.positions.max(axis=0)
+        obj.Extent = FreeCAD.Vector(*(hi - lo))
+        obj.NodeCount = mesh.n_nodes
+        obj.ElementCount = mesh.n_elements
