@@ -28,21 +28,23 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.sparse.csgraph import connected_components
 from scipy.sparse.linalg import spsolve
 
 from .cut import cut_mesh
 from .errors import AirbagFoldError
 from .geometry import element_areas
-from .layered_mesh import KIND_BEND, KIND_FLAT, KIND_TRANSIENT, LayeredMesh
-from .topology import unique_edges
+from .layered_mesh import KIND_BEND, KIND_FLAT, KIND_RIM, KIND_TRANSIENT, LayeredMesh
+from .topology import directed_edges, unique_edges
 
 SIDES = ("left", "right")
 SENSES = ("anticlockwise", "clockwise")
 DEFAULT_BEND_RESOLUTION = 4     # chords per half turn
 DEFAULT_CLEARANCE = 0.2         # mm
 TRANSIENT_TOLERANCE = 1e-6
-SNAP_ROWS = 0.05                # a node within this fraction of a bend row counts as on it      # relative deviation of rho that marks a transient patch
+SNAP_ROWS = 0.05
+CONNECTOR_STIFFNESS = 1e4       # weight of "rho equal across a connector" against shear
+CONNECTOR_PULL = 1e2
+ACROSS_FRACTION = 0.2           # an edge runs across a connector if R changes this much                # a node within this fraction of a bend row counts as on it      # relative deviation of rho that marks a transient patch
 
 
 @dataclass
@@ -107,64 +109,66 @@ def _node_areas(mesh):
     return out
 
 
-def solve_rho(mesh, t, radius_eff, moving, bend_zone):
+def solve_rho(mesh, radius_eff, moving, bend_zone):
     """The rate field rho (mm) on every node (see the module doc).
 
-    Connector nodes on the moving side are fixed at their connector's mean isometric value;
-    nodes of flat layers near the fold line are pulled to their own isometric value; the rest
-    follows by least squared gradient (graph Laplacian), solved sparse.
+    Least squares over the moving part: rho's gradient along every edge (the shear and
+    stretch it causes in the flats), rho's distance to the isometric value near the fold
+    line (the strain it causes in the bend), and, much stiffer, rho's difference across each
+    connector (rim strip, earlier bend): across a connector rho must not change, so that the
+    connector turns through the bend as a rigid cross-section.  Along it rho may vary.
     """
     n = mesh.n_nodes
     rho = radius_eff.copy()
-    connector_el = (mesh.kind != KIND_FLAT)
-    el_nodes_moving = np.where(mesh.elements >= 0, moving[np.maximum(mesh.elements, 0)], True)
-    conn_el = connector_el & el_nodes_moving.any(axis=1)
-    fixed = np.zeros(n, dtype=bool)
-    if conn_el.any():
-        edges, _ = unique_edges(mesh.elements[conn_el], n)
-        edges = edges[moving[edges[:, 0]] & moving[edges[:, 1]]]
-        conn_nodes = np.zeros(n, dtype=bool)
-        ce = mesh.elements[conn_el]
-        conn_nodes[ce[ce >= 0]] = True
-        conn_nodes &= moving
-        graph = sp.coo_matrix((np.ones(len(edges)), (edges[:, 0], edges[:, 1])), shape=(n, n))
-        _, labels = connected_components(graph, directed=False)
-        comp = labels[conn_nodes]
-        sums = np.bincount(comp, weights=radius_eff[conn_nodes])
-        counts = np.bincount(comp)
-        rho[conn_nodes] = (sums / np.maximum(counts, 1))[comp]
-        fixed = conn_nodes
-    free = moving & ~fixed
-    if not free.any():
+    if not moving.any():
         return rho
-    edges, _ = unique_edges(mesh.elements, n)
-    edges = edges[moving[edges[:, 0]] & moving[edges[:, 1]]]
+    # each edge weighs area / length^2, like a gradient term (a sliver's short edge is stiff)
+    pairs, owner = directed_edges(mesh.elements)
+    keys = np.minimum(pairs[:, 0], pairs[:, 1]) * np.int64(n) + np.maximum(pairs[:, 0],
+                                                                            pairs[:, 1])
+    uniq, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
+    a, b = pairs[first, 0], pairs[first, 1]
+    length = np.maximum(np.linalg.norm(mesh.positions[a] - mesh.positions[b], axis=1), 1e-300)
+    area = element_areas(mesh.positions, mesh.elements)
+    weight = np.bincount(inverse, 0.5 * area[owner], len(uniq)) / length ** 2
+    connector_el = (mesh.kind == KIND_RIM) | (mesh.kind == KIND_BEND)
+    conn_nodes = np.zeros(n, dtype=bool)
+    if connector_el.any():
+        # across a connector: any two nodes of one connector element between which the
+        # height changes steeply (sides and diagonals, so that slivers tie up too)
+        ce = mesh.elements[connector_el]
+        conn_nodes[ce[ce >= 0]] = True
+        i, j = np.triu_indices(4, 1)
+        pa, pb = ce[:, i].ravel(), ce[:, j].ravel()
+        ok = (pa >= 0) & (pb >= 0)
+        pa, pb = pa[ok], pb[ok]
+        dist = np.linalg.norm(mesh.positions[pa] - mesh.positions[pb], axis=1)
+        steep = np.abs(radius_eff[pa] - radius_eff[pb]) > ACROSS_FRACTION * dist
+        pa, pb, dist = pa[steep], pb[steep], dist[steep]
+        tie = CONNECTOR_STIFFNESS * np.median(weight) * np.ones(len(pa))
+        a, b, weight = (np.concatenate([a, pa]), np.concatenate([b, pb]),
+                        np.concatenate([weight, tie]))
+    keep = moving[a] & moving[b]
+    a, b, weight = a[keep], b[keep], weight[keep]
     index = -np.ones(n, dtype=np.int64)
-    index[free] = np.arange(np.count_nonzero(free))
-    m = np.count_nonzero(free)
-    a, b = edges[:, 0], edges[:, 1]
-    # Laplacian rows for free nodes: sum_j w (rho_i - rho_j); fixed neighbours go right
-    diag = np.zeros(m)
-    rhs = np.zeros(m)
-    rows, cols = [], []
-    for i, j in ((a, b), (b, a)):
-        fi = free[i]
-        np.add.at(diag, index[i[fi]], 1.0)
-        fj = free[j] & fi
-        rows.append(index[i[fj]])
-        cols.append(index[j[fj]])
-        fx = fi & ~free[j]
-        np.add.at(rhs, index[i[fx]], rho[j[fx]])
+    index[moving] = np.arange(np.count_nonzero(moving))
+    m = np.count_nonzero(moving)
+    ia, ib = index[a], index[b]
     # pull toward isometry near the fold line, weighted like strain energy (area / (pi R)^2)
-    pull = np.where(bend_zone, _node_areas(mesh) / (np.pi * radius_eff) ** 2, 0.0)
+    pull = np.where(bend_zone, _node_areas(mesh) / np.maximum(np.pi * radius_eff, 1e-12) ** 2,
+                    0.0)[moving]
     pull = pull + 1e-9 * (1.0 + pull.max(initial=0.0))      # keeps isolated parts regular
-    diag += pull[free]
-    rhs += pull[free] * radius_eff[free]
-    rows, cols = np.concatenate(rows), np.concatenate(cols)
-    matrix = sp.csr_matrix((np.concatenate([diag, -np.ones(len(rows))]),
-                            (np.concatenate([np.arange(m), rows]),
-                             np.concatenate([np.arange(m), cols]))), shape=(m, m))
-    rho[free] = spsolve(matrix.tocsc(), rhs)
+    # A connector's nodes are pulled to their own isometric values; being stiff across, it
+    # takes their mean: the value at its mid-height, the mean of the two layers it joins.
+    # Every fibre of fabric along t then ends at a connector whose rho is the mean of the
+    # fibres meeting there, and that is what makes the total area change vanish: a layer's
+    # area changes by pi (R_iso - rho_at_fibre_end) per unit length of fold line.
+    pull = np.where(conn_nodes[moving], CONNECTOR_PULL, pull)
+    diag = pull + np.bincount(ia, weight, m) + np.bincount(ib, weight, m)
+    matrix = sp.csr_matrix((np.concatenate([diag, -weight, -weight]),
+                            (np.concatenate([np.arange(m), ia, ib]),
+                             np.concatenate([np.arange(m), ib, ia]))), shape=(m, m))
+    rho[moving] = spsolve(matrix.tocsc(), pull * radius_eff[moving])
     return rho
 
 
@@ -194,7 +198,9 @@ def fold(mesh, spec):
         z_c = float(z[footprint].min()) - 0.5 * spec.width
         radius = z - z_c
     chord_factor = _sinc(np.pi / (2 * n_rows))
-    radius_eff = radius * chord_factor
+    # stationary material may lie higher than the axis (outside the footprint): its rho is
+    # never used but must stay positive so that no bend row cuts it
+    radius_eff = np.where(moving, radius, 0.5 * spec.width) * chord_factor
     innermost = 0.5 * spec.width * chord_factor
     if reach < np.pi * innermost:
         raise AirbagFoldError(
@@ -202,7 +208,7 @@ def fold(mesh, spec):
             f"{np.pi * innermost:.3g} mm the bend needs: too small to fold with width "
             f"{spec.width:g} mm")
     bend_zone = moving & (t <= np.pi * radius_eff + _edge_scale(mesh))
-    rho = solve_rho(mesh, t, radius_eff, moving, bend_zone)
+    rho = solve_rho(mesh, radius_eff, moving, bend_zone)
 
     # cut along t = k pi rho / N (k = 0..N); rho rides along as a field that is never zero
     fields = [t - (k / n_rows) * np.pi * rho for k in range(n_rows + 1)]
@@ -217,7 +223,7 @@ def fold(mesh, spec):
     moving = t > eps
 
     # map moving nodes: chords of the half turn, then the mirrored flat
-    phase = np.clip(t / (np.pi * rho), 0.0, None)           # 0..1 in the bend, >1 beyond
+    phase = np.where(moving, t / (np.pi * rho), 0.0)           # 0..1 in the bend, >1 beyond
     in_bend = moving & (phase < 1.0)
     k = np.clip(np.floor(phase * n_rows + 1e-9), 0, n_rows - 1)
     frac = np.clip(phase * n_rows - k, 0.0, 1.0)
@@ -237,23 +243,24 @@ def fold(mesh, spec):
     positions[:, 2] = new_z
     positions[~moving] = x[~moving]
 
-    # flipped over: reverse moving elements' node order?  No: a rigid half turn keeps the
-    # orientation of the surface (it is a rotation), so node order stays.
+    # A half turn is a rotation: node order (orientation) stays.  Kinds: elements in the
+    # bend become bend connectors; moving panel fabric whose rho is not its isometric value
+    # is a transient patch (strained to carry the stagger between layers).
     kind = cut.kind.copy()
     el = cut.elements
     safe = np.maximum(el, 0)
-    el_phase = np.where(el >= 0, phase[safe], np.nan)
-    el_moving = np.where(el >= 0, moving[safe], False).any(axis=1)
-    mid_phase = np.nanmean(el_phase, axis=1)
-    in_bend_el = el_moving & (mid_phase < 1.0) & (mid_phase > 0.0)
-    iso = (radius * chord_factor)
-    dev = np.abs(rho / np.maximum(iso, 1e-12) - 1.0)
-    el_dev = np.where(el >= 0, dev[safe], 0.0).max(axis=1)
-    flat = kind == KIND_FLAT
-    kind[flat & in_bend_el] = KIND_BEND
+    valid = el >= 0
+    el_moving = (moving[safe] & valid).any(axis=1)
+    el_phase = np.where(valid, phase[safe], 0.0)
+    count = valid.sum(axis=1)
+    mid_phase = el_phase.sum(axis=1) / count
+    in_bend_el = el_moving & (mid_phase < 1.0)
+    iso = radius * chord_factor
+    deviation = np.where(moving, np.abs(rho / np.where(moving, iso, 1.0) - 1.0), 0.0)
+    el_dev = np.where(valid, deviation[safe], 0.0).max(axis=1)
+    panel = (kind == KIND_FLAT) | (kind == KIND_TRANSIENT)
+    kind[panel & in_bend_el] = KIND_BEND
     kind[(kind == KIND_FLAT) & el_moving & (el_dev > TRANSIENT_TOLERANCE)] = KIND_TRANSIENT
-    kind[(kind == KIND_BEND) & in_bend_el & (el_dev > TRANSIENT_TOLERANCE) & flat] = \
-        KIND_TRANSIENT
     return LayeredMesh(positions, cut.reference, cut.elements, cut.part, kind)
 
 
