@@ -1,5 +1,5 @@
 # Airbag Fold. On a fresh Debian 12 machine, as root:
-#   make demo   set up (idempotent) and run the built-in example plan into out/
+#   make demo   set up (idempotent), fold the paper's bag four times into out/, compare
 #   make test   set up (with test packages) and run the whole test suite
 SHELL := /bin/bash
 PY := tools/freecad-python
@@ -13,7 +13,8 @@ setup-test:
 	tools/setup.sh --test
 
 demo: setup
-	./airbagfold run examples/seed_disc.json --out out
+	./airbagfold run examples/paper_case_study.json --out out
+	./airbagfold paper-table out/report.json
 
 test: setup-test
 	$(PY) -m pytest -q tests

@@ -16,6 +16,7 @@ apt_pins=(
   "python3-nlopt 2.7.1"
   "python3-pytest 7.2.1"
   "python3-hypothesis 6.67.1"
+  "python3-matplotlib 3.6.3"
   "python3-pip 23.0.1"
   "xvfb 2:21.1.7"
   "xauth 1:1.1.2"

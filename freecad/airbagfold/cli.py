@@ -11,7 +11,23 @@ def main(argv=None):
     run = sub.add_parser("run", help="run a plan file: build, mesh, fold and export a bag")
     run.add_argument("plan", help="plan file (JSON), see README 'Plan format'")
     run.add_argument("--out", required=True, help="output folder (created if missing)")
+    run.add_argument("--no-pictures", action="store_true",
+                     help="do not draw the PNG picture of each step")
+    table = sub.add_parser("paper-table",
+                           help="print a run's areas beside the paper's case study")
+    table.add_argument("report", help="report.json written by 'run'")
     args = parser.parse_args(argv)
+
+    if args.command == "paper-table":
+        import json
+        from .paper import comparison_table
+        try:
+            with open(args.report, encoding="utf-8") as handle:
+                print(comparison_table(json.load(handle)))
+        except (OSError, ValueError, KeyError) as exc:
+            print(f"airbagfold: error: cannot read {args.report!r}: {exc}", file=sys.stderr)
+            return 1
+        return 0
 
     from .freecad_env import ensure_freecad
     ensure_freecad()
@@ -22,7 +38,8 @@ def main(argv=None):
     started = time.time()
     try:
         plan = load_plan(args.plan)
-        report = run_plan(plan, args.out, progress=lambda m: print(f"airbagfold: {m}", file=sys.stderr))
+        report = run_plan(plan, args.out, pictures=not args.no_pictures,
+                          progress=lambda m: print(f"airbagfold: {m}", file=sys.stderr))
     except (AirbagFoldError, OSError) as exc:
         print(f"airbagfold: error: {exc}", file=sys.stderr)
         return 1

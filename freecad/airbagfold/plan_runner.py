@@ -42,19 +42,20 @@ def _first_error(doc):
 
 
 def build_document(plan, doc, progress=_console_progress):
-    """Objects of the plan in `doc`, recomputed; returns the last mesh object."""
+    """Objects of the plan in `doc`, recomputed; returns the mesh objects in order (the
+    BagMesh, then each Fold)."""
     bag_spec = plan["bag"]
     top = _outline(bag_spec["outline"], doc, "Outline")
     bottom = (_outline(bag_spec["bottom_outline"], doc, "BottomOutline")
               if bag_spec["bottom_outline"] else None)
     bag = api.make_bag(top, bottom, gap=bag_spec["gap"])
     mesh = api.make_bag_mesh(bag, size=plan["mesh"]["size"], elements=plan["mesh"]["elements"])
-    last = mesh
+    steps = [mesh]
     for i, fold in enumerate(plan["folds"]):
         options = {k: fold[k] for k in ("bend_resolution", "clearance") if k in fold}
-        last = api.add_fold(last, fold["point"], fold["direction"], width=fold["width"],
+        steps.append(api.add_fold(steps[-1], fold["point"], fold["direction"], width=fold["width"],
                             side=fold["side"], sense=fold["sense"], name=f"Fold{i + 1:03d}",
-                            **options)
+                            **options))
     progress(f"meshing the bag (Gmsh, element size {plan['mesh']['size']:g} mm)"
              + (f" and folding it {len(plan['folds'])} times" if plan["folds"] else ""))
     started = time.time()
@@ -63,12 +64,27 @@ def build_document(plan, doc, progress=_console_progress):
     if error:
         raise AirbagFoldError(error)
     progress(f"meshed and folded in {time.time() - started:.1f} s: "
-              f"{last.NodeCount} nodes, {last.ElementCount} elements")
-    return last
+              f"{steps[-1].NodeCount} nodes, {steps[-1].ElementCount} elements")
+    return steps
 
 
-def run_plan(plan, out_dir, progress=_console_progress):
-    """Run a plan (a path or an already parsed dict) into out_dir; returns the report."""
+def step_summary(obj):
+    """Figures of one step (the flat mesh or a fold) for the report."""
+    figures = api.report(obj)
+    summary = {"object": obj.Name, "label": obj.Label,
+               "area_mm2": figures["area_mm2"]["total"],
+               "area_change_percent": figures["area_change_percent"],
+               "layers": figures["layers"], "extent_mm": figures["extent_mm"],
+               "nodes": figures["nodes"], "elements": figures["elements"]}
+    if hasattr(obj, "FoldSeconds"):
+        summary["fold_seconds"] = obj.FoldSeconds
+    return summary
+
+
+def run_plan(plan, out_dir, progress=_console_progress, pictures=True):
+    """Run a plan (a path or an already parsed dict) into out_dir; returns the report.
+
+    With pictures, each step (flat bag, every fold) is drawn to NAME_step<k>.png."""
     if isinstance(plan, str):
         plan = load_plan(plan)
     elif "export" not in plan or "folds" not in plan:
@@ -80,8 +96,10 @@ def run_plan(plan, out_dir, progress=_console_progress):
     doc = FreeCAD.newDocument(name)
     staging = None
     try:
-        mesh = build_document(plan, doc, progress)
-        report = {"plan": name, "mesh_object": mesh.Name, **api.report(mesh)}
+        steps = build_document(plan, doc, progress)
+        mesh = steps[-1]
+        report = {"plan": name, "mesh_object": mesh.Name, **api.report(mesh),
+                  "steps": [step_summary(obj) for obj in steps]}
         deck = keyword_deck(api.layered_mesh(mesh), title=name) if "k" in plan["export"] else None
         os.makedirs(out_dir, exist_ok=True)
         staging = tempfile.mkdtemp(prefix=f".{name}.", dir=out_dir)
@@ -95,6 +113,15 @@ def run_plan(plan, out_dir, progress=_console_progress):
             json.dump(report, handle, indent=2)
             handle.write("\n")
         outputs.append("report.json")
+        if pictures:
+            from .render import render_png
+            for k, obj in enumerate(steps):
+                picture = f"{name}_step{k}.png"
+                title = f"{name}: {'flat bag' if k == 0 else f'after fold {k}'}"
+                render_png(api.layered_mesh(obj), os.path.join(staging, picture), title,
+                           z_scale=5.0 if k else 1.0)
+                outputs.append(picture)
+            progress(f"drew {len(steps)} pictures")
         for item in outputs:
             os.replace(os.path.join(staging, item), os.path.join(out_dir, item))
         progress("wrote " + ", ".join(os.path.join(out_dir, item) for item in outputs))

@@ -3,14 +3,15 @@ import numpy as np
 
 from .geometry import element_areas, enclosed_volume
 from .halfedge import manifold_report
-from .layered_mesh import KIND_FLAT, KIND_NAMES, PART_NAMES
+from .layered_mesh import KIND_FLAT, KIND_NAMES, KIND_TRANSIENT, PART_NAMES
 from .quality import quality_summary
 from .topology import directed_edges, duplicate_node_pairs, edge_use_report, inconsistent_edge_count
 
 
 def layer_count(mesh, tolerance=1e-6):
-    """Distinct heights of the flat-layer elements (a folded package's layer count)."""
-    flat = mesh.elements[mesh.kind == KIND_FLAT]
+    """Distinct heights of panel fabric lying flat (flat layers and transient patches):
+    the layer count of a folded package."""
+    flat = mesh.elements[(mesh.kind == KIND_FLAT) | (mesh.kind == KIND_TRANSIENT)]
     if len(flat) == 0:
         return 0
     z = mesh.positions[flat[:, 0], 2]

@@ -4,6 +4,8 @@ Its result is a FEM mesh plus layered data, like BagMesh's. Editing the Base or 
 parameter recomputes it, and every Fold downstream after it, through FreeCAD's dependency
 graph. A failing fold goes into FreeCAD's error state with the reason; its Base is untouched.
 """
+import time
+
 import FreeCAD
 
 from ..core.errors import AirbagFoldError
@@ -53,6 +55,8 @@ class Fold(FeatureProxy):
                      "Distinct heights of flat layers", read_only=True)
         add_property(obj, "App::PropertyVector", "Extent", "Result",
                      "Size of the folded package along X, Y, Z (mm)", read_only=True)
+        add_property(obj, "App::PropertyFloat", "FoldSeconds", "Result",
+                     "Time the last recompute of this fold took (s)", read_only=True)
         add_property(obj, "App::PropertyInteger", "NodeCount", "Result", "Nodes",
                      read_only=True)
         add_property(obj, "App::PropertyInteger", "ElementCount", "Result", "Shell elements",
@@ -75,10 +79,12 @@ class Fold(FeatureProxy):
         base = LayeredMeshStore.load(obj.Base)
         if base is None:
             raise AirbagFoldError(f"{obj.Label}: the Base '{obj.Base.Label}' has no mesh")
+        started = time.perf_counter()
         try:
             mesh = fold(base, self.spec(obj))
         except AirbagFoldError as exc:
             raise AirbagFoldError(f"{obj.Label}: {exc}") from None
+        obj.FoldSeconds = time.perf_counter() - started
         LayeredMeshStore.store(obj, mesh)
         obj.FemMesh = to_femmesh(mesh)
         area = element_areas(mesh.positions, mesh.elements).sum()

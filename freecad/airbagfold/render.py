@@ -1,0 +1,72 @@
+"""Pictures of a layered mesh (PNG, matplotlib's Agg backend; no FreeCAD, no display).
+
+An orthographic view drawn back to front (painter's order), each element shaded by its
+normal and coloured by part; bends and transient patches tinted so the folds read at a
+glance. A folded package is a few mm thick over hundreds of mm, so heights can be
+exaggerated (the caption says by how much).
+"""
+import numpy as np
+
+from .core.geometry import element_normals
+from .core.layered_mesh import KIND_BEND, KIND_TRANSIENT, PART_BOTTOM, PART_RIM, PART_TOP
+
+PART_COLOURS = {PART_BOTTOM: (0.36, 0.55, 0.80), PART_TOP: (0.72, 0.84, 0.97),
+                PART_RIM: (0.25, 0.25, 0.30)}
+BEND_TINT = (0.95, 0.55, 0.15)
+TRANSIENT_TINT = (0.98, 0.85, 0.35)
+
+
+def _view_basis(elevation_deg, azimuth_deg):
+    el, az = np.radians(elevation_deg), np.radians(azimuth_deg)
+    towards_viewer = np.array([np.cos(el) * np.cos(az), np.cos(el) * np.sin(az), np.sin(el)])
+    right = np.array([-np.sin(az), np.cos(az), 0.0])
+    up = np.cross(towards_viewer, right)
+    return right, up, towards_viewer
+
+
+def render_png(mesh, path, title="", elevation=35.0, azimuth=-60.0, z_scale=1.0,
+               size_px=(1200, 900), edges=True):
+    """Write a shaded picture of the mesh to `path` (PNG)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.collections import PolyCollection
+
+    pos = mesh.positions * np.array([1.0, 1.0, z_scale])
+    right, up, toward = _view_basis(elevation, azimuth)
+    el = mesh.elements
+    corners = np.where(el < 0, el[:, 2:3], el)            # a triangle repeats its third node
+    xy = np.stack([pos[corners] @ right, pos[corners] @ up], axis=-1)
+    # painter's order: seen from above, stacked layers hide the ones below whatever the
+    # horizontal offset of their centroids, so height ranks before depth
+    centre = pos[corners].mean(axis=1)
+    depth = centre @ toward + 10.0 * centre[:, 2]
+    normal = element_normals(pos, el)
+    light = np.array([0.3, -0.4, 0.87])
+    shade = 0.35 + 0.65 * np.abs(normal @ (light / np.linalg.norm(light)))
+    base = np.array([PART_COLOURS.get(int(p), (0.6, 0.6, 0.6)) for p in mesh.part])
+    base[mesh.kind == KIND_BEND] = 0.4 * base[mesh.kind == KIND_BEND] + 0.6 * np.array(BEND_TINT)
+    tr = mesh.kind == KIND_TRANSIENT
+    base[tr] = 0.8 * base[tr] + 0.2 * np.array(TRANSIENT_TINT)
+    colours = np.clip(base * shade[:, None], 0, 1)
+    order = np.argsort(depth)
+
+    dpi = 100
+    fig = plt.figure(figsize=(size_px[0] / dpi, size_px[1] / dpi), dpi=dpi)
+    ax = fig.add_axes([0.02, 0.02, 0.96, 0.90])
+    ax.add_collection(PolyCollection(xy[order], facecolors=colours[order],
+                                     edgecolors=(0, 0, 0, 0.35) if edges else "face",
+                                     linewidths=0.25))
+    lo, hi = xy.reshape(-1, 2).min(axis=0), xy.reshape(-1, 2).max(axis=0)
+    pad = 0.03 * (hi - lo).max()
+    ax.set_xlim(lo[0] - pad, hi[0] + pad)
+    ax.set_ylim(lo[1] - pad, hi[1] + pad)
+    ax.set_aspect("equal")
+    ax.axis("off")
+    caption = title + (f"   (heights x{z_scale:g})" if z_scale != 1 else "")
+    fig.text(0.02, 0.95, caption, fontsize=13)
+    fig.text(0.02, 0.925, "top panel, bottom panel, rim; bends orange, transient patches "
+             "yellow", fontsize=9, color=(0.3, 0.3, 0.3))
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+    return path
