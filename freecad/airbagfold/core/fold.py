@@ -198,9 +198,9 @@ def fold(mesh, spec):
         z_c = float(z[footprint].min()) - 0.5 * spec.width
         radius = z - z_c
     chord_factor = _sinc(np.pi / (2 * n_rows))
-    # stationary material may lie higher than the axis (outside the footprint): its rho is
-    # never used but must stay positive so that no bend row cuts it
-    radius_eff = np.where(moving, radius, 0.5 * spec.width) * chord_factor
+    # stationary material may lie higher than the axis (outside the footprint): its rho only
+    # shapes the bend rows next to the line, and must stay positive so that no row cuts it
+    radius_eff = np.maximum(radius, 0.5 * spec.width) * chord_factor
     innermost = 0.5 * spec.width * chord_factor
     if reach < np.pi * innermost:
         raise AirbagFoldError(

@@ -1,0 +1,155 @@
+"""The fold engine on synthetic bags: geometry, topology, area, refusals."""
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+from freecad.airbagfold.core import geometry, topology
+from freecad.airbagfold.core.bag_assembly import assemble_bag
+from freecad.airbagfold.core.errors import AirbagFoldError
+from freecad.airbagfold.core.fold import FoldSpec, fold
+from freecad.airbagfold.core.layered_mesh import KIND_BEND
+from freecad.airbagfold.core.report import edge_strain, layer_count
+from meshes import two_panels
+
+GAP = 0.4
+
+
+@pytest.fixture(scope="module")
+def bag():
+    pos, el = two_panels(30, 20, 300.0, 200.0, GAP)
+    return assemble_bag(pos, el, gap=GAP, size=10.0)
+
+
+def area(mesh, which="positions"):
+    return geometry.element_areas(getattr(mesh, which), mesh.elements).sum()
+
+
+def assert_valid(mesh, before):
+    edges = topology.edge_use_report(mesh.elements, mesh.n_nodes)
+    assert edges["boundary_edges"] == 0 and edges["nonmanifold_edges"] == 0
+    assert topology.inconsistent_edge_count(mesh.elements, mesh.n_nodes) == 0
+    assert geometry.enclosed_volume(mesh.positions, mesh.elements) > 0
+    assert len(topology.duplicate_node_pairs(mesh.positions, 1e-6)) == 0
+    # old nodes keep their reference positions; the reference area is the unfolded area
+    assert np.array_equal(mesh.reference[:before.n_nodes], before.reference)
+    assert area(mesh, "reference") == pytest.approx(area(before, "reference"), rel=1e-12)
+
+
+@pytest.mark.parametrize("side, sense, over", [("right", "clockwise", True),
+                                               ("left", "anticlockwise", True),
+                                               ("right", "anticlockwise", False),
+                                               ("left", "clockwise", False)])
+def test_side_and_sense(bag, side, sense, over):
+    spec = FoldSpec((50.0, 0.0), (0.0, 1.0), 4.0, side, sense)
+    out = fold(bag, spec)
+    assert_valid(out, bag)
+    # N = Z x D = -X: 'left' moves x < 50, 'right' moves x > 50
+    moved = out.reference[:, 0] > 50 + 1e-6 if side == "right" else \
+        out.reference[:, 0] < 50 - 1e-6
+    still = ~moved & (np.abs(out.reference[:, 0] - 50) > 1e-6)
+    assert np.array_equal(out.positions[still], out.reference[still])
+    z = out.positions[moved, 2]
+    far = moved & (np.abs(out.reference[:, 0] - 50) > 20)
+    if over:
+        assert out.positions[far, 2].min() >= GAP + 4.0 - 1e-9
+    else:
+        assert out.positions[far, 2].max() <= -4.0 + 1e-9
+    assert abs(z).max() <= GAP + 4.0 + 2 * GAP + 1e-9
+    # the flap lands mirrored on the stationary side
+    xs = out.positions[far, 0]
+    assert (xs < 50).all() if side == "right" else (xs > 50).all()
+    assert abs(area(out) / area(bag) - 1) < 1e-4
+    assert layer_count(out) == 4
+
+
+def test_width_is_the_distance_between_innermost_layers(bag):
+    out = fold(bag, FoldSpec((0.0, 0.0), (0.0, 1.0), 6.0, "right", "clockwise"))
+    flap = (out.reference[:, 0] > 30)
+    heights = np.unique(np.round(out.positions[flap & (out.part[0] > -1), 2], 9))
+    assert heights.min() == pytest.approx(GAP + 6.0)           # top panel lands 6 mm above it
+    assert heights.max() == pytest.approx(GAP + 6.0 + GAP)
+
+
+def test_bend_is_chord_isometric_and_flats_rigid(bag):
+    out = fold(bag, FoldSpec((0.0, 0.0), (0.0, 1.0), 4.0, "right", "clockwise",
+                             bend_resolution=6))
+    strain = edge_strain(out)
+    assert strain["flat"]["max_percent"] < 1e-9
+    assert (out.kind == KIND_BEND).sum() > 0
+    # away from the rim the bend chords are as long as the fabric they carry: a chord's
+    # strain is only what rho's pull toward the rim costs there (under 1 %)
+    mid = np.abs(out.reference[:, 1]) < 40
+    quads = (out.elements[:, 3] >= 0) & (out.kind == KIND_BEND)
+    e = out.elements[quads & mid[np.maximum(out.elements, 0)].all(axis=1)]
+    assert len(e) > 20
+    a, b = e.ravel(), np.roll(e, -1, axis=1).ravel()
+    across = np.abs(out.reference[a, 0] - out.reference[b, 0]) > \
+        0.9 * np.linalg.norm(out.reference[a] - out.reference[b], axis=1)
+    l = np.linalg.norm(out.positions[a] - out.positions[b], axis=1)[across]
+    r = np.linalg.norm(out.reference[a] - out.reference[b], axis=1)[across]
+    assert np.abs(l / r - 1).max() < 0.01
+
+
+@pytest.mark.xfail(strict=True, reason="an earlier bend parallel to the fold line is carried "
+                   "with rho tied across it instead of rolling: short zigzag segments strain "
+                   "and lose area (issue 3 note)")
+def test_chained_folds_zigzag_keep_area(bag):
+    mesh = bag
+    for k, x in enumerate((80.0, 40.0, 0.0)):
+        sense = "clockwise" if k % 2 == 0 else "anticlockwise"
+        mesh = fold(mesh, FoldSpec((x, 0.0), (0.0, 1.0), 4.0, "right", sense))
+        assert_valid(mesh, bag)
+    assert abs(area(mesh) / area(bag) - 1) < 2e-4
+
+
+def oblique_then_crossing(bag):
+    mesh = fold(bag, FoldSpec((60.0, 0.0), (0.3, 1.0), 4.0, "right", "clockwise"))
+    return fold(mesh, FoldSpec((0.0, 40.0), (1.0, -0.2), 4.0, "left", "anticlockwise"))
+
+
+def test_oblique_then_crossing_folds(bag):
+    mesh = oblique_then_crossing(bag)
+    assert_valid(mesh, bag)
+    assert abs(area(mesh) / area(bag) - 1) < 1e-3       # today's level, see the next test
+    assert edge_strain(mesh)["flat"]["max_percent"] < 1e-6
+
+
+@pytest.mark.xfail(strict=True, reason="crossing an earlier bend (a doubly curved transient "
+                   "patch) still changes the area by about 0.06 % on this small bag")
+def test_oblique_then_crossing_folds_meet_the_area_target(bag):
+    mesh = oblique_then_crossing(bag)
+    assert abs(area(mesh) / area(bag) - 1) < 2e-4
+
+
+@pytest.mark.parametrize("spec, message", [
+    (FoldSpec((500.0, 0.0), (0.0, 1.0), 4.0, "right", "clockwise"), "leaves nothing to move"),
+    (FoldSpec((500.0, 0.0), (0.0, 1.0), 4.0, "left", "clockwise"), "misses the bag"),
+    (FoldSpec((149.0, 0.0), (0.0, 1.0), 4.0, "right", "clockwise"), "too small to fold"),
+    (FoldSpec((0.0, 0.0), (0.0, 1.0), 0.1, "right", "clockwise"),
+     "width 0.1 mm is below the clearance 0.2 mm"),
+    (FoldSpec((0.0, 0.0), (0.0, 0.0), 4.0, "right", "clockwise"), "direction must be a non-zero"),
+    (FoldSpec((0.0, 0.0), (0.0, 1.0), 4.0, "up", "clockwise"), "side must be 'left' or 'right'"),
+    (FoldSpec((0.0, 0.0), (0.0, 1.0), 4.0, "right", "cw"), "sense must be"),
+    (FoldSpec((0.0, 0.0), (0.0, 1.0), 4.0, "right", "clockwise", bend_resolution=0),
+     "bend resolution must be a whole number"),
+])
+def test_refusals(bag, spec, message):
+    with pytest.raises(AirbagFoldError, match=message):
+        fold(bag, spec)
+
+
+@settings(max_examples=15, deadline=None, database=None)
+@given(angle=st.floats(0.0, np.pi), offset=st.floats(-60.0, 60.0),
+       side=st.sampled_from(["left", "right"]),
+       sense=st.sampled_from(["clockwise", "anticlockwise"]))
+def test_random_fold_lines(bag, angle, offset, side, sense):
+    d = (np.cos(angle), np.sin(angle))
+    p = (-d[1] * offset, d[0] * offset)
+    try:
+        out = fold(bag, FoldSpec(p, d, 4.0, side, sense))
+    except AirbagFoldError as exc:          # a corner too small to carry the bend
+        assert "too small" in str(exc)
+        return
+    assert_valid(out, bag)
+    assert abs(area(out) / area(bag) - 1) < 2e-4
+    assert edge_strain(out)["flat"]["max_percent"] < 1e-6
