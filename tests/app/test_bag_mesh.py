@@ -76,7 +76,7 @@ def test_plan_meshes_are_closed_oriented_and_keep_area(name, tmp_path, freecad):
             "mesh": {"size": size, "elements": elements}}
     if bottom:
         plan["bag"]["bottom_outline"] = bottom
-    report = run_plan(plan, str(tmp_path))
+    report = run_plan(plan, str(tmp_path), pictures=False)
     assert sorted(os.listdir(tmp_path)) == sorted([f"{name}.FCStd", f"{name}.k", "report.json"])
     area = judge_deck(str(tmp_path / f"{name}.k"), size, exact)
     saved = json.loads((tmp_path / "report.json").read_text())
@@ -119,7 +119,7 @@ def test_sketch_from_file_with_arcs_and_splines(tmp_path, freecad):
                                                               "name": "Driver bag"}}},
         "mesh": {"size": 8}}))
     out = tmp_path / "out"
-    run_plan(str(plan_path), str(out))
+    run_plan(str(plan_path), str(out), pictures=False)
     judge_deck(str(out / "from_sketch.k"), 8, 2 * face_area + perimeter * GAP)
 
 

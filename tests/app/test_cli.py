@@ -29,7 +29,8 @@ def test_demo_plan_runs_and_writes_the_three_files(tmp_path):
                       str(out)], tmp_path)
     assert result.returncode == 0, result.stderr
     assert "decoy" not in result.stderr
-    assert sorted(os.listdir(out)) == ["report.json", "seed_disc.FCStd", "seed_disc.k"]
+    assert sorted(os.listdir(out)) == ["report.json", "seed_disc.FCStd", "seed_disc.k",
+                                       "seed_disc_step0.png"]
     report = json.loads((out / "report.json").read_text())
     assert report["closed"] and report["nodes"] > 5000
     assert "meshing the bag" in result.stderr          # progress is shown
@@ -50,8 +51,10 @@ BASE = {"name": "bad", "bag": {"outline": {"disc": {"diameter": 300}}}, "mesh": 
     ({"mesh": {"size": 400}}, "ElementSize 400 mm is larger than the bag (300 mm across)"),
     ({"bag": {"outline": {"sketch": {"file": "missing.FCStd"}}}},
      "file 'missing.FCStd' not found"),
-    ({"folds": [{"point": [50, 0], "direction": [0, 1], "width": 4, "side": "right",
-                 "sense": "clockwise"}]}, "folding is not available in this version yet"),
+    ({"folds": [{"point": [500, 0], "direction": [0, 1], "width": 4, "side": "right",
+                 "sense": "clockwise"}]}, "Fold001: the fold line leaves nothing to move"),
+    ({"folds": [{"point": [0, 0], "direction": [0, 1], "width": 0.1, "side": "right",
+                 "sense": "clockwise"}]}, "fold width 0.1 mm is below the clearance 0.2 mm"),
 ])
 def test_bad_plans_exit_non_zero_and_leave_no_output(tmp_path, change, message):
     out = tmp_path / "out"

@@ -1,0 +1,122 @@
+"""Fold features in real FreeCAD: chains, recompute, errors, persistence, the demo plan."""
+import json
+import math
+import os
+
+import numpy as np
+import pytest
+
+from freecad.airbagfold import api
+from freecad.airbagfold.core.errors import AirbagFoldError
+from freecad.airbagfold.plan_runner import run_plan
+from independent import edge_check, polygon_area, polygon_of, read_deck, signed_volume
+
+from conftest import REPO
+
+
+@pytest.fixture
+def folded(doc):
+    mesh = api.make_bag_mesh(api.make_bag(api.disc_outline(400, doc=doc)), size=12)
+    f1 = api.add_fold(mesh, (100, 0), (0, 1), width=4, side="right", sense="clockwise")
+    f2 = api.add_fold(f1, (0, 90), (1, 0), width=4, side="left", sense="anticlockwise")
+    doc.recompute()
+    return mesh, f1, f2
+
+
+def test_chain_recomputes_downstream(doc, folded, freecad):
+    mesh, f1, f2 = folded
+    assert "Invalid" not in f2.State and f2.LayerCount >= 8
+    before = api.layered_mesh(f2).positions.copy()
+    assert abs(f2.AreaChange) < 0.02
+    f1.Width = 6
+    f1.Side = "left"
+    f1.Sense = "anticlockwise"
+    f1.Point = freecad.Vector(-100, 0, 0)
+    doc.recompute()
+    after = api.layered_mesh(f2)
+    assert after.positions.shape != before.shape or not np.allclose(after.positions, before)
+    report = api.report(f2)
+    assert report["closed"] and report["outward"] and report["inconsistent_edges"] == 0
+    # the left part now lies folded over: everything sits at x >= -100 - bend
+    assert report["bounding_box_mm"][0][0] > -100 - 2 * math.pi * 6
+    assert abs(report["area_change_percent"]) < 0.02
+
+
+def test_failing_fold_shows_the_reason_and_keeps_upstream(doc, folded, freecad):
+    mesh, f1, f2 = folded
+    good = api.layered_mesh(f1).positions.copy()
+    f2.Point = freecad.Vector(0, 900, 0)
+    doc.recompute()
+    assert "Invalid" in f2.State
+    assert "leaves nothing to move" in f2.getStatusString()
+    assert "Invalid" not in f1.State and "Invalid" not in mesh.State
+    assert np.array_equal(api.layered_mesh(f1).positions, good)
+    with pytest.raises(AirbagFoldError, match="leaves nothing to move"):
+        api.report(f2)
+
+
+def test_add_fold_refuses_bad_arguments(doc, folded):
+    mesh, f1, _ = folded
+    count = len(doc.Objects)
+    with pytest.raises(AirbagFoldError, match="side must be 'left' or 'right', got 'up'"):
+        api.add_fold(f1, (0, 0), (0, 1), side="up")
+    with pytest.raises(AirbagFoldError, match="direction must not be"):
+        api.add_fold(f1, (0, 0), (0, 0))
+    with pytest.raises(AirbagFoldError, match="width must be greater than 0 mm"):
+        api.add_fold(f1, (0, 0), (0, 1), width=-2)
+    with pytest.raises(AirbagFoldError, match="base must be a BagMesh or a Fold"):
+        api.add_fold(doc.getObject("Bag"), (0, 0), (0, 1))
+    assert len(doc.Objects) == count
+
+
+def test_folds_reopen_identical_without_recompute(doc, folded, tmp_path, freecad):
+    _, _, f2 = folded
+    original = api.layered_mesh(f2).copy()
+    path = str(tmp_path / "folded.FCStd")
+    doc.saveAs(path)
+    name = f2.Name
+    freecad.closeDocument(doc.Name)
+    reopened = freecad.openDocument(path)
+    try:
+        again = reopened.getObject(name)
+        assert "Touched" not in again.State and "Invalid" not in again.State
+        restored = api.layered_mesh(again)
+        for field in ("positions", "reference", "elements", "part", "kind"):
+            assert np.array_equal(getattr(restored, field), getattr(original, field))
+        assert again.FemMesh.NodeCount == original.n_nodes
+    finally:
+        freecad.closeDocument(reopened.Name)
+
+
+def test_paper_case_study_plan(tmp_path, freecad):
+    """The demo: the paper's bag folded four times, judged on the deck independently."""
+    report = run_plan(os.path.join(REPO, "examples", "paper_case_study.json"), str(tmp_path),
+                      pictures=True)
+    deck = tmp_path / "paper_case_study.k"
+    nodes, shells, parts, reference = read_deck(str(deck))
+    polys = [polygon_of(conn) for _, conn in shells.values()]
+    bad, flipped = edge_check(polys)
+    assert bad == 0 and flipped == 0
+    assert signed_volume(nodes, polys) > 0
+    area = sum(polygon_area([nodes[n] for n in p]) for p in polys)
+    ref_area = sum(polygon_area([reference[n] for n in p]) for p in polys)
+    assert abs(area - ref_area) / ref_area < 0.0002                 # at most 0.02 %
+    exact = math.pi * 320 ** 2 * 2 + math.pi * 640 * 0.4
+    assert abs(ref_area - exact) / exact < 0.005
+    coords = np.array(list(nodes.values()))
+    assert len({tuple(np.round(c, 6)) for c in coords}) == len(coords)
+    moved = sum(1 for i in nodes if math.dist(nodes[i], reference[i]) > 1.0)
+    assert moved > 0.5 * len(nodes)
+    # the package: four folds of a 640 mm disc at +-160 mm
+    extent = coords.max(axis=0) - coords.min(axis=0)
+    assert extent[0] < 340 and extent[1] < 340 and 8 < extent[2] < 20
+    steps = report["steps"]
+    assert [s["label"] for s in steps][1:] == ["Fold001", "Fold002", "Fold003", "Fold004"]
+    assert all(s["fold_seconds"] > 0 for s in steps[1:])
+    strain = report["edge_strain"]
+    assert strain["flat"]["p99_percent"] <= 0.1 and strain["flat"]["max_percent"] <= 2.0
+    for k in range(5):
+        assert (tmp_path / f"paper_case_study_step{k}.png").stat().st_size > 20000
+    saved = json.loads((tmp_path / "report.json").read_text())
+    assert saved["steps"][-1]["area_change_percent"] == pytest.approx(
+        100 * (area - ref_area) / ref_area, abs=1e-4)
