@@ -213,3 +213,39 @@ def cut_mesh(mesh, fields, snap=0.2, carry=(), snap_limit=None):
                       out.kind[order])
     return out, {"fields": values[:len(fields)], "carry": values[len(fields):],
                  "parent": parent, "new_nodes": out.n_nodes - n}
+
+
+def cut_region(mesh, fields, region, snap=0.2, carry=(), snap_limit=None):
+    """cut_mesh restricted to the elements in `region` (a boolean mask): the rest is kept
+    as it is, which is conforming as long as no field changes sign on an edge of an
+    element outside the region.  Much faster when the lines cross a small part of the mesh
+    (a fold's bend rows).  Returns what cut_mesh returns, for the whole mesh."""
+    region = np.asarray(region, dtype=bool)
+    el = mesh.elements
+    sub_el = el[region]
+    used = np.zeros(mesh.n_nodes, dtype=bool)
+    used[sub_el[sub_el >= 0]] = True
+    local_of = -np.ones(mesh.n_nodes, dtype=np.int64)
+    nodes = np.flatnonzero(used)
+    local_of[nodes] = np.arange(len(nodes))
+    sub = LayeredMesh(mesh.positions[nodes], mesh.reference[nodes],
+                      np.where(sub_el >= 0, local_of[np.maximum(sub_el, 0)], -1),
+                      mesh.part[region], mesh.kind[region])
+    values = [np.asarray(v, dtype=np.float64) for v in list(fields) + list(carry)]
+    cut, info = cut_mesh(sub, [v[nodes] for v in values[:len(fields)]], snap=snap,
+                         carry=[v[nodes] for v in values[len(fields):]], snap_limit=snap_limit)
+    added = info["new_nodes"]
+    # global numbers: old nodes keep theirs, the region's new nodes come after all of them
+    global_of = np.concatenate([nodes, mesh.n_nodes + np.arange(added)])
+    pieces = np.where(cut.elements >= 0, global_of[np.maximum(cut.elements, 0)], -1)
+    keep = ~region
+    out = LayeredMesh(np.concatenate([mesh.positions, cut.positions[len(nodes):]]),
+                      np.concatenate([mesh.reference, cut.reference[len(nodes):]]),
+                      np.concatenate([el[keep], pieces]),
+                      np.concatenate([mesh.part[keep], cut.part]),
+                      np.concatenate([mesh.kind[keep], cut.kind]))
+    merged = [np.concatenate([v, w[len(nodes):]]) for v, w in
+              zip(values, info["fields"] + info["carry"])]
+    parent = np.concatenate([np.flatnonzero(keep), np.flatnonzero(region)[info["parent"]]])
+    return out, {"fields": merged[:len(fields)], "carry": merged[len(fields):],
+                 "parent": parent, "new_nodes": added}

@@ -30,11 +30,11 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.linalg import spsolve
 
-from .cut import cut_mesh
+from .cut import cut_region
 from .errors import AirbagFoldError
 from .geometry import element_areas
 from .layered_mesh import KIND_BEND, KIND_FLAT, KIND_RIM, KIND_TRANSIENT, LayeredMesh
-from .topology import directed_edges, unique_edges
+from .topology import directed_edges
 
 SIDES = ("left", "right")
 SENSES = ("anticlockwise", "clockwise")
@@ -98,15 +98,12 @@ def _sinc(x):
     return np.sin(x) / x
 
 
-def _node_areas(mesh):
+def _node_areas(positions, elements, n_nodes, area):
     """Dual area of each node: a share of each element it belongs to."""
-    area = element_areas(mesh.positions, mesh.elements)
-    count = np.where(mesh.is_triangle, 3, 4)
-    el = mesh.elements
-    out = np.zeros(mesh.n_nodes)
-    valid = el >= 0
-    np.add.at(out, el[valid], np.broadcast_to((area / count)[:, None], el.shape)[valid])
-    return out
+    count = np.where(elements[:, 3] < 0, 3, 4)
+    valid = elements >= 0
+    share = np.broadcast_to((area / count)[:, None], elements.shape)[valid]
+    return np.bincount(elements[valid], share, n_nodes)
 
 
 def solve_rho(mesh, radius_eff, moving, bend_zone):
@@ -122,21 +119,25 @@ def solve_rho(mesh, radius_eff, moving, bend_zone):
     rho = radius_eff.copy()
     if not moving.any():
         return rho
+    # only elements touching the moving part matter
+    el_all = mesh.elements
+    touching = (moving[np.maximum(el_all, 0)] & (el_all >= 0)).any(axis=1)
+    elements, kinds = el_all[touching], mesh.kind[touching]
     # each edge weighs area / length^2, like a gradient term (a sliver's short edge is stiff)
-    pairs, owner = directed_edges(mesh.elements)
+    pairs, owner = directed_edges(elements)
     keys = np.minimum(pairs[:, 0], pairs[:, 1]) * np.int64(n) + np.maximum(pairs[:, 0],
                                                                             pairs[:, 1])
     uniq, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
     a, b = pairs[first, 0], pairs[first, 1]
     length = np.maximum(np.linalg.norm(mesh.positions[a] - mesh.positions[b], axis=1), 1e-300)
-    area = element_areas(mesh.positions, mesh.elements)
+    area = element_areas(mesh.positions, elements)
     weight = np.bincount(inverse, 0.5 * area[owner], len(uniq)) / length ** 2
-    connector_el = (mesh.kind == KIND_RIM) | (mesh.kind == KIND_BEND)
+    connector_el = (kinds == KIND_RIM) | (kinds == KIND_BEND)
     conn_nodes = np.zeros(n, dtype=bool)
     if connector_el.any():
         # across a connector: any two nodes of one connector element between which the
         # height changes steeply (sides and diagonals, so that slivers tie up too)
-        ce = mesh.elements[connector_el]
+        ce = elements[connector_el]
         conn_nodes[ce[ce >= 0]] = True
         i, j = np.triu_indices(4, 1)
         pa, pb = ce[:, i].ravel(), ce[:, j].ravel()
@@ -155,8 +156,8 @@ def solve_rho(mesh, radius_eff, moving, bend_zone):
     m = np.count_nonzero(moving)
     ia, ib = index[a], index[b]
     # pull toward isometry near the fold line, weighted like strain energy (area / (pi R)^2)
-    pull = np.where(bend_zone, _node_areas(mesh) / np.maximum(np.pi * radius_eff, 1e-12) ** 2,
-                    0.0)[moving]
+    pull = np.where(bend_zone, _node_areas(mesh.positions, elements, n, area)
+                    / np.maximum(np.pi * radius_eff, 1e-12) ** 2, 0.0)[moving]
     pull = pull + 1e-9 * (1.0 + pull.max(initial=0.0))      # keeps isolated parts regular
     # A connector's nodes are pulled to their own isometric values; being stiff across, it
     # takes their mean: the value at its mid-height, the mean of the two layers it joins.
@@ -213,7 +214,15 @@ def fold(mesh, spec):
     # cut along t = k pi rho / N (k = 0..N); rho rides along as a field that is never zero
     fields = [t - (k / n_rows) * np.pi * rho for k in range(n_rows + 1)]
     row_spacing = np.pi * float(np.min(rho[moving])) / n_rows
-    cut, info = cut_mesh(mesh, fields, carry=[rho], snap_limit=SNAP_ROWS * row_spacing)
+    # only elements reaching into the bend band can be cut
+    el = mesh.elements
+    safe = np.maximum(el, 0)
+    valid = el >= 0
+    lo = np.where(valid, fields[-1][safe], np.inf).min(axis=1)     # t - pi rho
+    hi = np.where(valid, fields[0][safe], -np.inf).max(axis=1)     # t
+    band = (lo < 0) & (hi > 0)
+    cut, info = cut_region(mesh, fields, band, carry=[rho],
+                           snap_limit=SNAP_ROWS * row_spacing)
     rho = info["carry"][0]
     x = cut.positions
     t = s * ((x - p) @ nvec)
@@ -265,8 +274,7 @@ def fold(mesh, spec):
 
 
 def _edge_scale(mesh):
-    edges, _ = unique_edges(mesh.elements, mesh.n_nodes)
-    if len(edges) == 0:
+    """A typical element size: the square root of the median element area."""
+    if mesh.n_elements == 0:
         return 0.0
-    return float(np.median(np.linalg.norm(mesh.positions[edges[:, 0]]
-                                          - mesh.positions[edges[:, 1]], axis=1)))
+    return float(np.sqrt(np.median(element_areas(mesh.positions, mesh.elements))))

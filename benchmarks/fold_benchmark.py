@@ -1,0 +1,105 @@
+"""Benchmark: the paper's four folds on bags of about 10k, 40k and 160k elements.
+
+Run: tools/freecad-python benchmarks/fold_benchmark.py [--sizes 8.8 4.4 2.2]
+Meshes come from real Gmsh through FreeCAD (not timed); each size then runs in its own
+process so that its peak memory is its own. Prints time per fold, total, peak memory
+(tracemalloc's peak of Python/numpy allocations during the folds, and the process's peak
+RSS) and the scaling ratio time(160k) / time(10k) / 16.
+"""
+import argparse
+import json
+import os
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+import tracemalloc
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, REPO)
+
+PAPER_FOLDS = [((160, 0), (0, 1), "right", "clockwise"),
+               ((-160, 0), (0, 1), "left", "anticlockwise"),
+               ((0, 160), (1, 0), "left", "anticlockwise"),
+               ((0, -160), (1, 0), "right", "clockwise")]
+
+
+def mesh_bag(size, path):
+    from freecad.airbagfold.freecad_env import ensure_freecad
+    FreeCAD = ensure_freecad()
+    from freecad.airbagfold import api
+    doc = FreeCAD.newDocument("bench")
+    mesh = api.make_bag_mesh(api.make_bag(api.disc_outline(640, doc=doc), gap=0.4), size=size)
+    doc.recompute()
+    api.layered_mesh(mesh).save(path)
+    FreeCAD.closeDocument(doc.Name)
+
+
+def fold_bag(path):
+    from freecad.airbagfold.core.fold import FoldSpec, fold
+    from freecad.airbagfold.core.layered_mesh import LayeredMesh
+    flat = LayeredMesh.load(path)
+    elements = flat.n_elements
+    specs = [FoldSpec(p, d, 4.0, side, sense) for p, d, side, sense in PAPER_FOLDS]
+    fold(flat, specs[0])                                   # warm-up (imports, caches)
+    times, mesh = [], flat
+    for spec in specs:
+        started = time.perf_counter()
+        mesh = fold(mesh, spec)
+        times.append(time.perf_counter() - started)
+    # memory in a second pass: tracing allocations slows numpy down
+    tracemalloc.start()
+    traced = flat
+    for spec in specs:
+        traced = fold(traced, spec)
+    _, peak = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    return {"elements": elements, "elements_after": mesh.n_elements, "fold_seconds": times,
+            "total_seconds": sum(times), "peak_traced_bytes": peak,
+            "peak_rss_bytes": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024}
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--sizes", type=float, nargs="+", default=[8.8, 4.4, 2.2],
+                        help="element sizes in mm (defaults give about 10k, 40k, 160k)")
+    parser.add_argument("--child", nargs=2, help=argparse.SUPPRESS)
+    args = parser.parse_args()
+    if args.child:
+        mode, path = args.child
+        if mode == "mesh":
+            mesh_bag(float(os.environ["BENCH_SIZE"]), path)
+        else:
+            print(json.dumps(fold_bag(path)))
+        return
+    rows = []
+    with tempfile.TemporaryDirectory() as folder:
+        for size in args.sizes:
+            path = os.path.join(folder, f"bag_{size}.npz")
+            env = dict(os.environ, BENCH_SIZE=str(size))
+            subprocess.run([sys.executable, __file__, "--child", "mesh", path], check=True,
+                           env=env, stdout=subprocess.DEVNULL)
+            out = subprocess.run([sys.executable, __file__, "--child", "fold", path],
+                                 check=True, capture_output=True, text=True).stdout
+            row = json.loads(out.strip().splitlines()[-1])
+            row["size"] = size
+            rows.append(row)
+            print(f"size {size:4.1f} mm: {row['elements']:7d} elements -> "
+                  f"{row['elements_after']:7d}; folds "
+                  + " ".join(f"{t:.3f}" for t in row["fold_seconds"])
+                  + f" s; total {row['total_seconds']:.3f} s; peak traced "
+                  f"{row['peak_traced_bytes'] / row['elements']:.0f} B/element, peak RSS "
+                  f"{row['peak_rss_bytes'] / 2**20:.0f} MiB", flush=True)
+    if len(rows) >= 2:
+        small, large = rows[0], rows[-1]
+        factor = large["elements"] / small["elements"]
+        ratio = (large["total_seconds"] / small["total_seconds"]) / factor
+        print(f"scaling ratio: time({large['elements']}) / time({small['elements']}) / "
+              f"{factor:.1f} = {ratio:.2f}")
+        per_100k = large["total_seconds"] * 1e5 / large["elements"]
+        print(f"four folds, scaled to 100k elements: {per_100k:.2f} s")
+
+
+if __name__ == "__main__":
+    main()

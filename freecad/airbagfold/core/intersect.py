@@ -1,0 +1,381 @@
+"""Self-intersection and clearance checks of a layered mesh, vectorised (numpy + scipy).
+
+Surfaces are tested as triangles, quads split along their diagonal 0-2.  The broad phase
+hashes axis-aligned boxes into a uniform grid and sweeps each cell along the axis in which
+the boxes are thinnest, so stacked layers much closer than the element size (a folded
+bag) cost about as much as one layer: boxes of different layers share a cell but not a
+sweep interval.  Touching within the tolerance counts as intersecting.
+"""
+import numpy as np
+from scipy.spatial import cKDTree
+
+from .geometry import element_normals
+from .topology import unique_edges, used_nodes_mask
+
+# Pairs handled at once.  Small enough that temporaries stay in malloc's reused heap:
+# arrays over its mmap threshold (32 MB at most) are page-faulted afresh each time.
+_CHUNK = 1 << 16
+
+
+def element_triangles(mesh):
+    """(k, 3) node triangles of the elements (quads split along 0-2) and each one's element."""
+    el = mesh.elements
+    quad = np.flatnonzero(el[:, 3] >= 0)
+    tris = np.concatenate([el[:, :3], el[quad][:, [0, 2, 3]]])
+    return tris, np.concatenate([np.arange(len(el)), quad])
+
+
+def _nodes4(elements):
+    """Element nodes with a triangle's -1 replaced by its first node (for node comparisons)."""
+    return np.where(elements < 0, elements[:, :1], elements)
+
+
+def _candidate_pairs(points, pad, normals, cell, group=None):
+    """Yield chunks (i, j) of the pairs of objects that may meet, each pair once.
+
+    Object k is the convex hull of points[k] ((n, p, 3); repeat points to fill) grown by
+    pad[k]; normals[k] (unit, or zero) steer the sweep.  With a boolean group, only pairs
+    with one object in each group.  Objects go into every grid cell their box overlaps;
+    each cell is swept along the dominant normal of its objects, where a stack of layers is
+    thin, and an object is paired with the following ones whose interval starts before its
+    own ends.  Any direction may be swept: disjoint intervals prove the hulls disjoint.  A
+    pair is kept only in the cell holding the low corner of its boxes' overlap and when the
+    boxes overlap, so it comes out once however many cells the two share.
+    """
+    n = len(points)
+    if n < 2:
+        return
+    lo = points.min(axis=1) - pad[:, None]
+    hi = points.max(axis=1) + pad[:, None]
+    origin = lo.min(axis=0)
+    span = hi.max(axis=0) - origin
+    h = max(float(cell), float(span.max()) / 2 ** 20, 1e-300)
+    while True:     # a few huge objects would flood small cells: coarsen until entries are few
+        c_lo = np.floor((lo - origin) / h).astype(np.int64)
+        c_hi = np.floor((hi - origin) / h).astype(np.int64)
+        per_axis = c_hi - c_lo + 1
+        per = per_axis.prod(axis=1)
+        if per.sum() <= 16 * n:
+            break
+        h *= 2.0
+    ncell = c_hi.max(axis=0) + 1
+
+    def pack(c):
+        return (c[:, 0] * ncell[1] + c[:, 1]) * ncell[2] + c[:, 2]
+
+    # one entry per (object, cell), sorted by cell
+    obj = np.repeat(np.arange(n), per)
+    k = np.arange(len(obj)) - np.repeat(np.cumsum(per) - per, per)
+    pa = per_axis[obj]
+    key = pack(c_lo[obj] + np.stack([k // (pa[:, 2] * pa[:, 1]), (k // pa[:, 2]) % pa[:, 1],
+                                     k % pa[:, 2]], axis=1))
+    del k, pa
+    order = np.argsort(key, kind="stable")
+    obj, key = obj[order], key[order]
+    rank = np.concatenate([[0], np.cumsum(key[1:] != key[:-1])])
+
+    # sweep direction per cell: dominant eigenvector of the scatter of its normals (sign
+    # free: folded layers face alternately), by a few power iterations
+    nrm = normals[obj]
+    scatter = np.stack([np.bincount(rank, nrm[:, a] * nrm[:, b]) for a in range(3)
+                        for b in range(3)], axis=1).reshape(-1, 3, 3)
+    scatter += 1e-9 * np.eye(3)         # same eigenvectors; keeps cells without normals finite
+    d = scatter[np.arange(len(scatter)), :, np.argmax(np.einsum("cii->ci", scatter), axis=1)]
+    for _ in range(4):
+        d = np.einsum("cij,cj->ci", scatter, d)
+        d /= np.linalg.norm(d, axis=1)[:, None]
+    d = d[rank]
+    s = np.stack([np.einsum("ei,ei->e", points[obj, p] - origin, d)
+                  for p in range(points.shape[1])], axis=1)
+    reach = float(np.linalg.norm(span) + pad.max())
+    # cell rank and sweep coordinate in one sorted float key; rounding is monotone, so
+    # lo_j <= hi_i still holds for the keys and no meeting pair is lost
+    base = rank * (4.0 * reach + 1.0) + reach
+    s_lo = base + (s.min(axis=1) - pad[obj])
+    s_hi = base + (s.max(axis=1) + pad[obj])
+    order = np.argsort(s_lo, kind="stable")
+    obj, key, s_lo, s_hi = obj[order], key[order], s_lo[order], s_hi[order]
+    del s, d, nrm, rank, base
+    end = np.searchsorted(s_lo, s_hi, side="right")
+    pos = np.arange(len(obj))
+    if group is None:
+        targets, first, stop = pos, pos + 1, end
+    else:
+        g = group[obj]
+        p0, p1 = np.flatnonzero(~g), np.flatnonzero(g)
+        targets = np.concatenate([p1, p0])
+        first = np.where(g, len(p1) + np.searchsorted(p0, pos, "right"),
+                         np.searchsorted(p1, pos, "right"))
+        stop = np.where(g, len(p1) + np.searchsorted(p0, end, "left"),
+                        np.searchsorted(p1, end, "left"))
+    count = stop - first
+    cum = np.cumsum(count)
+    if cum[-1] == 0:
+        return
+    cuts = np.searchsorted(cum, np.arange(_CHUNK, cum[-1], _CHUNK), side="right")
+    bounds = np.unique(np.concatenate([[0], cuts, [len(count)]]))
+    for a, b in zip(bounds[:-1], bounds[1:]):
+        c = count[a:b]
+        if not c.any():
+            continue
+        src = np.repeat(np.arange(a, b), c)
+        dst = targets[first[src] + np.arange(len(src)) - np.repeat(np.cumsum(c) - c, c)]
+        i, j = obj[src], obj[dst]
+        ok = np.all(lo[i] <= hi[j], axis=1) & np.all(lo[j] <= hi[i], axis=1)
+        ok &= pack(np.maximum(c_lo[i], c_lo[j])) == key[src]
+        yield i[ok], j[ok]
+
+
+def _cross(u, v):
+    return np.stack([u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2],
+                     u[0] * v[1] - u[1] * v[0]])
+
+
+def triangles_intersect(a, b, tolerance=0.0):
+    """Whether triangles a[p] and b[p] ((p, 3, 3) vertices) intersect or touch.
+
+    Separating axis test: the two normals, the nine edge-edge cross products (enough for
+    triangles in general position) and the six in-plane edge normals (enough for coplanar
+    ones).  An axis separates only with a gap over tolerance, measured along the axis
+    itself, so near-zero axes from parallel edges never separate by rounding noise.
+    """
+    hit = np.ones(len(a), dtype=bool)
+    alive = np.arange(len(a))
+    # (vertex, coordinate, pair) layout: numpy is slow on many tiny inner loops of 3
+    pa_, pb_ = np.ascontiguousarray(a.transpose(1, 2, 0)), np.ascontiguousarray(b.transpose(1, 2, 0))
+    o = pb_[0].copy()
+    pa_ -= o                                # small coordinates keep the projections exact
+    pb_ -= o
+    state = [alive, pa_, pb_, pa_[[1, 2, 0]] - pa_, pb_[[1, 2, 0]] - pb_]
+    state += [_cross(state[3][0], state[3][1]), _cross(state[4][0], state[4][1])]
+    # the planes separate most pairs: test them first, then carry only the survivors
+    axes = [lambda s: s[5], lambda s: s[6]]
+    axes += [lambda s, k=k: _cross(s[3][k], s[5]) for k in range(3)]
+    axes += [lambda s, k=k: _cross(s[4][k], s[6]) for k in range(3)]
+    axes += [lambda s, k=k, m=m: _cross(s[3][k], s[4][m]) for k in range(3) for m in range(3)]
+    for axis_of in axes:
+        ax = axis_of(state)
+        va, vb = state[1], state[2]
+        pa = va[:, 0] * ax[0] + va[:, 1] * ax[1] + va[:, 2] * ax[2]
+        pb = vb[:, 0] * ax[0] + vb[:, 1] * ax[1] + vb[:, 2] * ax[2]
+        slack = tolerance * np.sqrt(ax[0] ** 2 + ax[1] ** 2 + ax[2] ** 2)
+        sep = (pa.max(axis=0) < pb.min(axis=0) - slack) | (pb.max(axis=0) < pa.min(axis=0) - slack)
+        if sep.any():
+            hit[state[0][sep]] = False
+            keep = ~sep
+            state = [x[..., keep] for x in state]
+            if not len(state[0]):
+                break
+    return hit
+
+
+def _share_node(a, b):
+    return (a[:, :, None] == b[:, None, :]).any(axis=(1, 2))
+
+
+def self_intersections(mesh, max_pairs=None, tolerance=None):
+    """(p, 2) sorted element index pairs whose surfaces intersect or touch.
+
+    Pairs of elements sharing a node are skipped (neighbours always touch); degenerate
+    triangles have no surface and are skipped too.  tolerance defaults to 1e-6 of the
+    median element size; max_pairs stops the search once that many pairs are found.
+    """
+    el = mesh.elements
+    m = len(el)
+    el4 = _nodes4(el)
+    corners = mesh.positions[el4]
+    size = float(np.median(np.ptp(corners, axis=1).max(axis=1))) if m else 0.0
+    tol = 1e-6 * size if tolerance is None else float(tolerance)
+    tris, owner = element_triangles(mesh)      # triangle e is element e's first
+    second = np.full(m, -1)
+    second[owner[m:]] = np.arange(m, len(tris))
+    v = mesh.positions[tris]
+    live = np.linalg.norm(np.cross(v[:, 1] - v[:, 0], v[:, 2] - v[:, 0]), axis=1) > 1e-12 * size ** 2
+    normals = element_normals(mesh.positions, el)
+    big = np.int64(max(m, 1))
+    found, keys = [], np.zeros(0, dtype=np.int64)
+    for i, j in _candidate_pairs(corners, np.full(m, tol), normals, size):
+        keep = ~_share_node(el4[i], el4[j])
+        i, j = i[keep], j[keep]
+        # every triangle of one element against every triangle of the other
+        ta, tb = np.concatenate([i, second[i], i, second[i]]), np.concatenate([j, j, second[j], second[j]])
+        ok = (ta >= 0) & (tb >= 0)
+        ok[ok] = live[ta[ok]] & live[tb[ok]]
+        hit = np.zeros(len(ta), dtype=bool)
+        hit[ok] = triangles_intersect(v[ta[ok]], v[tb[ok]], tol)
+        hit = hit.reshape(4, -1).any(axis=0)
+        found.append(np.minimum(i[hit], j[hit]) * big + np.maximum(i[hit], j[hit]))
+        if max_pairs is not None:
+            keys = np.unique(np.concatenate(found))
+            found = [keys]
+            if len(keys) >= max_pairs:
+                break
+    keys = np.unique(np.concatenate(found)) if found else keys
+    if max_pairs is not None:
+        keys = keys[:max_pairs]
+    return np.stack([keys // big, keys % big], axis=1)
+
+
+def _closest_separated_pair(pos, ref, separation):
+    """(distance, i, j) of the closest two points whose reference points are more than
+    separation apart: k nearest neighbours, doubling k only for points whose k nearest are
+    all too close in the reference and nearer than the best pair so far."""
+    n = len(pos)
+    best, pair = np.inf, (-1, -1)
+    if n < 2:
+        return best, pair
+    tree = cKDTree(pos)
+    todo, k = np.arange(n), min(8, n)
+    while len(todo):
+        step, again = max(1, _CHUNK // k), []
+        for s in range(0, len(todo), step):
+            q = todo[s:s + step]
+            d, j = tree.query(pos[q], k=k, distance_upper_bound=best)
+            near = np.isfinite(d)
+            j = np.where(near, j, 0)
+            ok = near & (j != q[:, None]) & (
+                np.linalg.norm(ref[j] - ref[q][:, None], axis=2) > separation)
+            if ok.any():
+                dd = np.where(ok, d, np.inf)
+                r, c = np.unravel_index(np.argmin(dd), dd.shape)
+                if dd[r, c] < best:
+                    best, pair = float(dd[r, c]), (int(q[r]), int(j[r, c]))
+            again.append(q[~ok.any(axis=1) & near[:, -1]])
+        if k == n:
+            break
+        todo, k = np.concatenate(again), min(2 * k, n)
+    return best, pair
+
+
+def min_clearance(mesh, reference_separation):
+    """(distance, (i, j)): the closest two element nodes whose reference positions are more
+    than reference_separation apart; (inf, (-1, -1)) when no such pair exists.
+
+    reference_separation should exceed the element size: nodes of one element are that
+    far apart in the reference and would otherwise count.
+    """
+    nodes = np.flatnonzero(used_nodes_mask(mesh.elements, mesh.n_nodes))
+    d, (i, j) = _closest_separated_pair(mesh.positions[nodes], mesh.reference[nodes],
+                                        reference_separation)
+    if i < 0:
+        return d, (-1, -1)
+    i, j = sorted((int(nodes[i]), int(nodes[j])))
+    return d, (i, j)
+
+
+def fabric_samples(mesh, samples_per_element=2):
+    """(positions, reference) of points on the fabric: the nodes, the points dividing each
+    edge into samples_per_element parts, the interior points of that lattice in each
+    element and every element centroid.  1 gives nodes and centroids, 2 (default) adds
+    edge midpoints.  Reference points are interpolated with the same shape functions."""
+    s = int(samples_per_element)
+    el, n_nodes = mesh.elements, mesh.n_nodes
+    both = np.concatenate([mesh.positions, mesh.reference], axis=1)   # interpolate together
+    parts = [both[used_nodes_mask(el, n_nodes)]]
+    edges, _ = unique_edges(el, n_nodes)
+    t = np.arange(1, s)[:, None, None] / s
+    parts.append(((1 - t) * both[edges[:, 0]] + t * both[edges[:, 1]]).reshape(-1, 6))
+    tri = el[:, 3] < 0
+    grid = np.arange(1, s) / s
+    u, w = (g.ravel() for g in np.meshgrid(grid, grid, indexing="ij"))
+    quad_w = [np.stack([(1 - u) * (1 - w), u * (1 - w), u * w, (1 - u) * w], axis=1)]
+    ijk = [(i, j, s - i - j) for i in range(1, s) for j in range(1, s - i)]
+    tri_w = [np.array(ijk, dtype=float).reshape(-1, 3) / s]
+    if s % 2:
+        quad_w.append(np.full((1, 4), 0.25))
+    if s % 3:
+        tri_w.append(np.full((1, 3), 1.0 / 3.0))
+    for mask, weights, cols in ((~tri, quad_w, 4), (tri, tri_w, 3)):
+        w_all = np.concatenate(weights)
+        parts.append(np.einsum("sk,mkc->msc", w_all, both[el[mask, :cols]]).reshape(-1, 6))
+    out = np.concatenate(parts)
+    return out[:, :3], out[:, 3:]
+
+
+def min_clearance_points(mesh, reference_separation, samples_per_element=2):
+    """(distance, (2, 3) current positions of the two points): min_clearance over the
+    fabric_samples, which also sees a node lying over the middle of another layer's
+    element.  reference_separation should exceed the sample spacing."""
+    pos, ref = fabric_samples(mesh, samples_per_element)
+    d, (i, j) = _closest_separated_pair(pos, ref, reference_separation)
+    if i < 0:
+        return d, np.full((2, 3), np.nan)
+    return d, pos[[i, j]]
+
+
+def _closest_points(x, v):
+    """Closest points on triangles v (p, 3, 3) to points x (p, 3) and their barycentrics."""
+    a, b, c = v[:, 0], v[:, 1], v[:, 2]
+    n = np.cross(b - a, c - a)
+    nn = np.einsum("pi,pi->p", n, n)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        la = np.einsum("pi,pi->p", np.cross(b - x, c - x), n) / nn
+        lb = np.einsum("pi,pi->p", np.cross(c - x, a - x), n) / nn
+    lam = np.stack([la, lb, 1.0 - la - lb], axis=1)
+    inside = np.all(lam >= 0, axis=1)       # NaN for a degenerate triangle: use its edges
+    # otherwise the nearest point lies on an edge
+    best_d = np.full(len(x), np.inf)
+    best_lam = np.zeros((len(x), 3))
+    for k in range(3):
+        p, q = v[:, k], v[:, (k + 1) % 3]
+        e = q - p
+        t = np.clip(np.einsum("pi,pi->p", x - p, e) / np.maximum(np.einsum("pi,pi->p", e, e),
+                                                                 1e-300), 0.0, 1.0)
+        d = np.linalg.norm(p + t[:, None] * e - x, axis=1)
+        better = d < best_d
+        best_d[better] = d[better]
+        best_lam[better] = 0.0
+        best_lam[better, k] = 1.0 - t[better]
+        best_lam[better, (k + 1) % 3] = t[better]
+    lam = np.where(inside[:, None], lam, best_lam)
+    return np.einsum("pv,pvi->pi", lam, v), lam
+
+
+def min_node_to_surface_distance(mesh, reference_separation):
+    """(distance, (node, element)): the least distance from a node to an element not
+    containing it, counting only elements whose nearest point to the node has a reference
+    position (interpolated barycentrically) more than reference_separation from the node's;
+    (inf, (-1, -1)) when there is none.  Quads are their two triangles of diagonal 0-2.
+
+    Search radius: the node clearance first (an element at a qualifying node is usually no
+    farther), doubled until a qualifying pair lies within it; the broad phase yields every
+    node-element pair within the radius, so the result is exact.
+    """
+    d0, _ = min_clearance(mesh, reference_separation)
+    if not np.isfinite(d0):     # a surface point's reference is a mean of node references
+        return np.inf, (-1, -1)
+    pos, ref, el = mesh.positions, mesh.reference, mesh.elements
+    el4 = _nodes4(el)
+    corners = pos[el4]
+    nodes = np.flatnonzero(used_nodes_mask(el, mesh.n_nodes))
+    points = np.concatenate([np.repeat(pos[nodes][:, None], 4, axis=1), corners])
+    normals = np.concatenate([np.zeros((len(nodes), 3)), element_normals(pos, el)])
+    group = np.arange(len(points)) >= len(nodes)
+    size = float(np.median(np.ptp(corners, axis=1).max(axis=1)))
+    diagonal = float(np.linalg.norm(np.ptp(pos[nodes], axis=0)))
+    radius = d0 * (1 + 1e-9) + 1e-12 * diagonal
+    while True:
+        best, pair = np.inf, (-1, -1)
+        pad = np.where(group, 0.0, radius)
+        for i, j in _candidate_pairs(points, pad, normals, size, group):
+            node, e = nodes[np.minimum(i, j)], np.maximum(i, j) - len(nodes)
+            keep = ~(el4[e] == node[:, None]).any(axis=1)
+            node, e = node[keep], e[keep]
+            # nearest point of the element: the nearer of its triangles' nearest points
+            tri = el[e, :3].copy()
+            q, lam = _closest_points(pos[node], pos[tri])
+            quad = np.flatnonzero(el[e, 3] >= 0)
+            tri2 = el[e[quad]][:, [0, 2, 3]]
+            q2, lam2 = _closest_points(pos[node[quad]], pos[tri2])
+            nearer = (np.linalg.norm(q2 - pos[node[quad]], axis=1)
+                      < np.linalg.norm(q[quad] - pos[node[quad]], axis=1))
+            q[quad[nearer]], lam[quad[nearer]], tri[quad[nearer]] = q2[nearer], lam2[nearer], tri2[nearer]
+            d = np.linalg.norm(q - pos[node], axis=1)
+            r = np.einsum("pv,pvi->pi", lam, ref[tri])
+            d[np.linalg.norm(r - ref[node], axis=1) <= reference_separation] = np.inf
+            if len(d) and d.min() < best:
+                k = int(np.argmin(d))
+                best, pair = float(d[k]), (int(node[k]), int(e[k]))
+        if best <= radius or radius > diagonal:
+            return best, pair
+        radius *= 2.0
