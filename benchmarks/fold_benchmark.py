@@ -36,23 +36,23 @@ def mesh_bag(size, path):
     FreeCAD.closeDocument(doc.Name)
 
 
-def fold_bag(path):
+def fold_bag(path, check):
     from freecad.airbagfold.core.fold import FoldSpec, fold
     from freecad.airbagfold.core.layered_mesh import LayeredMesh
     flat = LayeredMesh.load(path)
     elements = flat.n_elements
     specs = [FoldSpec(p, d, 4.0, side, sense) for p, d, side, sense in PAPER_FOLDS]
-    fold(flat, specs[0])                                   # warm-up (imports, caches)
+    fold(flat, specs[0], check_penetration=check)          # warm-up (imports, caches)
     times, mesh = [], flat
     for spec in specs:
         started = time.perf_counter()
-        mesh = fold(mesh, spec)
+        mesh = fold(mesh, spec, check_penetration=check)
         times.append(time.perf_counter() - started)
     # memory in a second pass: tracing allocations slows numpy down
     tracemalloc.start()
     traced = flat
     for spec in specs:
-        traced = fold(traced, spec)
+        traced = fold(traced, spec, check_penetration=check)
     _, peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()
     return {"elements": elements, "elements_after": mesh.n_elements, "fold_seconds": times,
@@ -64,6 +64,8 @@ def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--sizes", type=float, nargs="+", default=[8.8, 4.4, 2.2],
                         help="element sizes in mm (defaults give about 10k, 40k, 160k)")
+    parser.add_argument("--no-check", action="store_true",
+                        help="skip the self-intersection check after each fold")
     parser.add_argument("--child", nargs=2, help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.child:
@@ -71,17 +73,19 @@ def main():
         if mode == "mesh":
             mesh_bag(float(os.environ["BENCH_SIZE"]), path)
         else:
-            print(json.dumps(fold_bag(path)))
+            print(json.dumps(fold_bag(path, os.environ.get("BENCH_CHECK", "1") == "1")))
         return
     rows = []
+    print("self-intersection check after each fold: " + ("off" if args.no_check else "on"))
     with tempfile.TemporaryDirectory() as folder:
         for size in args.sizes:
             path = os.path.join(folder, f"bag_{size}.npz")
             env = dict(os.environ, BENCH_SIZE=str(size))
             subprocess.run([sys.executable, __file__, "--child", "mesh", path], check=True,
                            env=env, stdout=subprocess.DEVNULL)
+            env["BENCH_CHECK"] = "0" if args.no_check else "1"
             out = subprocess.run([sys.executable, __file__, "--child", "fold", path],
-                                 check=True, capture_output=True, text=True).stdout
+                                 check=True, capture_output=True, text=True, env=env).stdout
             row = json.loads(out.strip().splitlines()[-1])
             row["size"] = size
             rows.append(row)

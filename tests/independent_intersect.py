@@ -102,9 +102,13 @@ def intersecting_polygon_pairs(nodes, polygons):
     centroid = corners.mean(axis=1)
     radius = np.linalg.norm(corners - centroid[:, None], axis=2).max()
     cand = cKDTree(centroid).query_pairs(2 * radius * (1 + 1e-9), output_type="ndarray")
-    node_sets = [set(poly) for poly in polygons]
-    cand = np.array([(i, j) for i, j in cand
-                     if not node_sets[owner[i]] & node_sets[owner[j]]], dtype=int).reshape(-1, 2)
+    ids, valid = np.zeros((len(polygons), 4), dtype=np.int64), np.zeros((len(polygons), 4), bool)
+    for p, poly in enumerate(polygons):
+        ids[p, :len(poly)], valid[p, :len(poly)] = poly, True
+    a, b = owner[cand[:, 0]], owner[cand[:, 1]]
+    shared = ((ids[a][:, :, None] == ids[b][:, None, :])
+              & valid[a][:, :, None] & valid[b][:, None, :])
+    cand = cand[~shared.any(axis=(1, 2))]
     if not len(cand):
         return set()
     hit = _pairs_intersect(corners[cand[:, 0]], corners[cand[:, 1]])

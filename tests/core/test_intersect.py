@@ -73,7 +73,8 @@ def crumpled(seed):
             tri = np.r_[e[::2, :3], e[::2][:, [0, 2, 3]]]
             e = np.r_[e[1::2], np.c_[tri, -np.ones(len(tri), int)]]
         layers.append((p, e))
-    layers.append((np.array([[-15.0, -12, -3], [14, -10, 4], [0, 15, 1]]), np.array([[0, 1, 2, -1]])))
+    big = np.array([[-15.0, -12, -3], [14, -10, 4], [0, 15, 1]])
+    layers.append((big, np.array([[0, 1, 2, -1]])))
     return stack(*layers)
 
 
@@ -92,7 +93,8 @@ def test_split_diagonal_decides_what_a_warped_quad_hits():
     quad = [[0, 0, 0], [1, 0, 1], [1, 1, 0], [0, 1, 1]]
     probe = [[0.7, 0.5, 0.1], [0.4, 0.67, 0.1], [0.4, 0.33, 0.1]]
     pos = np.array(quad + probe, dtype=float)
-    assert intersect.self_intersections(make_mesh(pos, [[0, 1, 2, 3], [4, 5, 6, -1]])).tolist() == [[0, 1]]
+    found = intersect.self_intersections(make_mesh(pos, [[0, 1, 2, 3], [4, 5, 6, -1]]))
+    assert found.tolist() == [[0, 1]]
     assert len(intersect.self_intersections(make_mesh(pos, [[1, 2, 3, 0], [4, 5, 6, -1]]))) == 0
 
 
@@ -117,12 +119,13 @@ def test_triangles_touching_at_a_point_count_but_a_gap_does_not():
 def test_coplanar_overlapping_triangles_intersect():
     a = [[0, 0, 0], [2, 0, 0], [0, 2, 0]]
     b = [[0.5, 0.5, 0], [3, 0.5, 0], [0.5, 3, 0]]
-    assert intersect.self_intersections(make_mesh(a + b, [[0, 1, 2], [3, 4, 5]])).tolist() == [[0, 1]]
+    two = [[0, 1, 2], [3, 4, 5]]
+    assert intersect.self_intersections(make_mesh(a + b, two)).tolist() == [[0, 1]]
     apart = [[x + 5, y, z] for x, y, z in b]
-    assert len(intersect.self_intersections(make_mesh(a + apart, [[0, 1, 2], [3, 4, 5]]))) == 0
+    assert len(intersect.self_intersections(make_mesh(a + apart, two))) == 0
     # one containing the other, no edge crossings
     inner = [[0.2, 0.2, 0], [0.6, 0.2, 0], [0.2, 0.6, 0]]
-    assert intersect.self_intersections(make_mesh(a + inner, [[0, 1, 2], [3, 4, 5]])).tolist() == [[0, 1]]
+    assert intersect.self_intersections(make_mesh(a + inner, two)).tolist() == [[0, 1]]
 
 
 def test_coplanar_layers_offset_by_half_an_element():
@@ -213,7 +216,8 @@ def test_candidate_pairs_are_every_box_overlap_once_with_mixed_sizes():
     rng = np.random.default_rng(5)
     lo = rng.uniform(0, 100, (400, 3))
     hi = lo + rng.lognormal(0.0, 1.5, (400, 3))     # sizes over several decades
-    corners = np.stack([np.where([(c >> a) & 1 for a in range(3)], hi, lo) for c in range(8)], axis=1)
+    corners = np.stack([np.where([(c >> a) & 1 for a in range(3)], hi, lo) for c in range(8)],
+                       axis=1)
     normals = rng.normal(size=(400, 3))
     normals /= np.linalg.norm(normals, axis=1)[:, None]
     boxes = (corners, np.zeros(400), normals, 3.0)
@@ -224,8 +228,9 @@ def test_candidate_pairs_are_every_box_overlap_once_with_mixed_sizes():
     overlap = np.all(lo[i] <= hi[j], axis=1) & np.all(lo[j] <= hi[i], axis=1)
     assert pair_set(got) == set(zip(i[overlap].tolist(), j[overlap].tolist()))
     group = np.arange(len(lo)) % 3 == 0
-    cross = pair_set(np.sort(np.concatenate([np.stack(c, axis=1)
-                                             for c in intersect._candidate_pairs(*boxes, group)]), axis=1))
+    cross = np.concatenate([np.stack(c, axis=1)
+                            for c in intersect._candidate_pairs(*boxes, group)])
+    cross = pair_set(np.sort(cross, axis=1))
     assert cross == {p for p in pair_set(got) if group[p[0]] != group[p[1]]}
 
 
@@ -281,3 +286,39 @@ def test_fabric_samples_interpolate_reference_like_position():
     # 6 nodes, 7 edge midpoints, 2 centroids
     assert len(pos) == 6 + 7 + 2
     assert len(intersect.fabric_samples(mesh, 1)[0]) == 6 + 2
+
+
+def test_narrow_phase_agrees_with_independent_on_random_triangle_pairs():
+    rng = np.random.default_rng(11)
+    a = rng.uniform(0, 1, (20000, 3, 3))
+    b = rng.uniform(0, 1, (20000, 3, 3))
+    # a quarter coplanar: both in z = 0.5
+    a[:5000, :, 2] = b[:5000, :, 2] = 0.5
+    got = intersect.triangles_intersect(a, b, 1e-9)
+    assert 0.1 < got.mean() < 0.9 and 0.1 < got[:5000].mean() < 0.9
+    assert np.array_equal(got, indep._pairs_intersect(a, b))
+
+
+def test_empty_and_tiny_meshes():
+    mesh = make_mesh(np.zeros((0, 3)), np.zeros((0, 4), int))
+    assert intersect.self_intersections(mesh).shape == (0, 2)
+    assert intersect.min_clearance(mesh, 1.0) == (np.inf, (-1, -1))
+    one = make_mesh([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2]])
+    assert intersect.self_intersections(one).shape == (0, 2)
+    assert intersect.min_clearance(one, 0.5)[0] == pytest.approx(1.0)
+
+
+def test_larger_crumpled_stack_agrees_with_independent_code():
+    rng = np.random.default_rng(3)
+    layers = []
+    for k, n in enumerate((30, 20, 45)):
+        p, e = grid(n, n, 100.0, 100.0, z=0.4 * k)
+        p[:, 2] += np.sin(p[:, 0] / (7 + k)) * np.cos(p[:, 1] / 9) + rng.normal(0, 0.05, len(p))
+        layers.append((p, e))
+    mesh = stack(*layers)
+    found = pair_set(intersect.self_intersections(mesh))
+    nodes, ref, polygons = soup(mesh)
+    assert len(found) > 100
+    assert found == indep.intersecting_polygon_pairs(nodes, polygons)
+    expect = indep.min_clearance(nodes, ref, polygons, 5.0)
+    assert intersect.min_clearance(mesh, 5.0)[0] == pytest.approx(expect)

@@ -43,7 +43,7 @@ DEFAULT_CLEARANCE = 0.2         # mm
 TRANSIENT_TOLERANCE = 1e-6
 SNAP_ROWS = 0.05
 CONNECTOR_STIFFNESS = 1e4       # weight of "rho equal across a connector" against shear
-CONNECTOR_PULL = 1e2
+CONNECTOR_PULLS = (1e2, 1e1, 1.0, 0.1)   # hold of connectors on their mean rho, tried in turn
 ACROSS_FRACTION = 0.2           # an edge runs across a connector if R changes this much                # a node within this fraction of a bend row counts as on it      # relative deviation of rho that marks a transient patch
 
 
@@ -106,7 +106,7 @@ def _node_areas(positions, elements, n_nodes, area):
     return np.bincount(elements[valid], share, n_nodes)
 
 
-def solve_rho(mesh, radius_eff, moving, bend_zone):
+def solve_rho(mesh, radius_eff, moving, bend_zone, connector_pull=1e2):
     """The rate field rho (mm) on every node (see the module doc).
 
     Least squares over the moving part: rho's gradient along every edge (the shear and
@@ -164,7 +164,7 @@ def solve_rho(mesh, radius_eff, moving, bend_zone):
     # Every fibre of fabric along t then ends at a connector whose rho is the mean of the
     # fibres meeting there, and that is what makes the total area change vanish: a layer's
     # area changes by pi (R_iso - rho_at_fibre_end) per unit length of fold line.
-    pull = np.where(conn_nodes[moving], CONNECTOR_PULL, pull)
+    pull = np.where(conn_nodes[moving], connector_pull, pull)
     diag = pull + np.bincount(ia, weight, m) + np.bincount(ib, weight, m)
     matrix = sp.csr_matrix((np.concatenate([diag, -weight, -weight]),
                             (np.concatenate([np.arange(m), ia, ib]),
@@ -173,9 +173,62 @@ def solve_rho(mesh, radius_eff, moving, bend_zone):
     return rho
 
 
-def fold(mesh, spec):
-    """Fold `mesh` (a LayeredMesh) by `spec` (a FoldSpec); returns the new LayeredMesh."""
+def fold(mesh, spec, check_penetration=True):
+    """Fold `mesh` (a LayeredMesh) by `spec` (a FoldSpec); returns the new LayeredMesh.
+
+    The result is checked for self-intersection; where the stiffest hold of the connectors
+    (best for the area) makes elements next to them overlap, the hold is relaxed step by
+    step, and a fold that still penetrates is refused.
+    """
     spec.validate()
+    for connector_pull in CONNECTOR_PULLS:
+        out = _fold_with(mesh, spec, connector_pull)
+        if not check_penetration:
+            return out
+        pairs = penetrating_pairs(out, mesh, max_pairs=1)   # one is enough to reject
+        if len(pairs) == 0:
+            return out
+    pairs = penetrating_pairs(out, mesh)
+    where = out.positions[out.elements[pairs[0, 0], :3]].mean(axis=0)
+    raise AirbagFoldError(
+        f"the fold would make the fabric penetrate itself ({len(pairs)} element pairs "
+        f"intersect, the first near ({where[0]:.1f}, {where[1]:.1f}, {where[2]:.1f}) mm); "
+        "try a larger width or another fold line")
+
+
+def penetrating_pairs(folded, before, max_pairs=None):
+    """Intersecting element pairs of `folded` that involve fabric the fold moved (the
+    stationary part was free of intersections before)."""
+    from .intersect import self_intersections
+    n_old = before.n_nodes
+    moved = np.ones(folded.n_nodes, dtype=bool)
+    moved[:n_old] = np.any(folded.positions[:n_old] != before.positions, axis=1)
+    el = folded.elements
+    safe = np.maximum(el, 0)
+    valid = el >= 0
+    moved_el = (moved[safe] & valid).any(axis=1)
+    if not moved_el.any():
+        return np.zeros((0, 2), dtype=np.int64)
+    corners = folded.positions[safe]
+    lo = np.where(valid[..., None], corners, np.inf).min(axis=1)
+    hi = np.where(valid[..., None], corners, -np.inf).max(axis=1)
+    box_lo, box_hi = lo[moved_el].min(axis=0), hi[moved_el].max(axis=0)
+    near = moved_el | np.all((hi >= box_lo) & (lo <= box_hi), axis=1)
+    index = np.flatnonzero(near)
+    sub_el = el[near]
+    used = np.zeros(folded.n_nodes, dtype=bool)
+    used[sub_el[sub_el >= 0]] = True
+    local = -np.ones(folded.n_nodes, dtype=np.int64)
+    local[used] = np.arange(np.count_nonzero(used))
+    sub = LayeredMesh(folded.positions[used], folded.reference[used],
+                      np.where(sub_el >= 0, local[np.maximum(sub_el, 0)], -1),
+                      folded.part[near], folded.kind[near])
+    pairs = index[self_intersections(sub, max_pairs=max_pairs)].reshape(-1, 2)
+    return pairs[moved_el[pairs[:, 0]] | moved_el[pairs[:, 1]]]
+
+
+def _fold_with(mesh, spec, connector_pull):
+    """One attempt at the fold with the given hold of the connectors (see solve_rho)."""
     p, d, nvec, s = _frame(spec)
     n_rows = int(spec.bend_resolution)
     x = mesh.positions
@@ -209,7 +262,7 @@ def fold(mesh, spec):
             f"{np.pi * innermost:.3g} mm the bend needs: too small to fold with width "
             f"{spec.width:g} mm")
     bend_zone = moving & (t <= np.pi * radius_eff + _edge_scale(mesh))
-    rho = solve_rho(mesh, radius_eff, moving, bend_zone)
+    rho = solve_rho(mesh, radius_eff, moving, bend_zone, connector_pull)
 
     # cut along t = k pi rho / N (k = 0..N); rho rides along as a field that is never zero
     fields = [t - (k / n_rows) * np.pi * rho for k in range(n_rows + 1)]

@@ -1,10 +1,11 @@
 """Self-intersection and clearance checks of a layered mesh, vectorised (numpy + scipy).
 
-Surfaces are tested as triangles, quads split along their diagonal 0-2.  The broad phase
-hashes axis-aligned boxes into a uniform grid and sweeps each cell along the axis in which
-the boxes are thinnest, so stacked layers much closer than the element size (a folded
-bag) cost about as much as one layer: boxes of different layers share a cell but not a
-sweep interval.  Touching within the tolerance counts as intersecting.
+Surfaces are tested as triangles, quads split along their diagonal 0-2; touching within
+the tolerance counts as intersecting.  The broad phase hashes element boxes into a uniform
+grid and sweeps each cell along the dominant normal of its elements, so layers stacked
+much closer than the element size (a folded bag), in any orientation, cost about as much
+as one layer: elements of different layers share a cell but not a sweep interval.
+Arrays are worked in chunks and, in hot loops, coordinate-major.
 """
 import numpy as np
 from scipy.spatial import cKDTree
@@ -63,39 +64,49 @@ def _candidate_pairs(points, pad, normals, cell, group=None):
     def pack(c):
         return (c[:, 0] * ncell[1] + c[:, 1]) * ncell[2] + c[:, 2]
 
-    # one entry per (object, cell), sorted by cell
+    # one entry per (object, cell), sorted by cell; 1-D arrays only: an (entries, 3) array
+    # would pass malloc's mmap threshold
     obj = np.repeat(np.arange(n), per)
     k = np.arange(len(obj)) - np.repeat(np.cumsum(per) - per, per)
-    pa = per_axis[obj]
-    key = pack(c_lo[obj] + np.stack([k // (pa[:, 2] * pa[:, 1]), (k // pa[:, 2]) % pa[:, 1],
-                                     k % pa[:, 2]], axis=1))
-    del k, pa
+    n1, n2 = per_axis[obj, 1], per_axis[obj, 2]
+    key = c_lo[obj, 0] + k // (n1 * n2)
+    key = key * ncell[1] + c_lo[obj, 1] + (k // n2) % n1
+    key = key * ncell[2] + c_lo[obj, 2] + k % n2
+    del k, n1, n2
     order = np.argsort(key, kind="stable")
     obj, key = obj[order], key[order]
     rank = np.concatenate([[0], np.cumsum(key[1:] != key[:-1])])
 
     # sweep direction per cell: dominant eigenvector of the scatter of its normals (sign
     # free: folded layers face alternately), by a few power iterations
-    nrm = normals[obj]
-    scatter = np.stack([np.bincount(rank, nrm[:, a] * nrm[:, b]) for a in range(3)
-                        for b in range(3)], axis=1).reshape(-1, 3, 3)
+    nrm = [normals[obj, c] for c in range(3)]
+    scatter = np.empty((rank[-1] + 1, 3, 3))
+    for a in range(3):
+        for b in range(a, 3):
+            scatter[:, a, b] = scatter[:, b, a] = np.bincount(rank, nrm[a] * nrm[b])
+    del nrm
     scatter += 1e-9 * np.eye(3)         # same eigenvectors; keeps cells without normals finite
     d = scatter[np.arange(len(scatter)), :, np.argmax(np.einsum("cii->ci", scatter), axis=1)]
     for _ in range(4):
         d = np.einsum("cij,cj->ci", scatter, d)
         d /= np.linalg.norm(d, axis=1)[:, None]
-    d = d[rank]
-    s = np.stack([np.einsum("ei,ei->e", points[obj, p] - origin, d)
-                  for p in range(points.shape[1])], axis=1)
+    d = [d[rank, c] for c in range(3)]
+    rel = (points - origin).transpose(1, 2, 0)     # (point, coordinate, object)
+    s_lo, s_hi = np.full(len(obj), np.inf), np.full(len(obj), -np.inf)
+    for p in range(points.shape[1]):
+        sp = rel[p, 0][obj] * d[0] + rel[p, 1][obj] * d[1] + rel[p, 2][obj] * d[2]
+        np.minimum(s_lo, sp, out=s_lo)
+        np.maximum(s_hi, sp, out=s_hi)
+    del d, sp
     reach = float(np.linalg.norm(span) + pad.max())
-    # cell rank and sweep coordinate in one sorted float key; rounding is monotone, so
-    # lo_j <= hi_i still holds for the keys and no meeting pair is lost
-    base = rank * (4.0 * reach + 1.0) + reach
-    s_lo = base + (s.min(axis=1) - pad[obj])
-    s_hi = base + (s.max(axis=1) + pad[obj])
+    # cell rank and sweep coordinate in one sorted float key: the rank part is exact (an
+    # integer) and rounding is monotone, so lo_j <= hi_i holds for the keys too
+    base = rank * np.ceil(4.0 * reach + 1.0)
+    s_lo = base + ((s_lo - pad[obj]) + reach)
+    s_hi = base + ((s_hi + pad[obj]) + reach)
+    del base, rank
     order = np.argsort(s_lo, kind="stable")
     obj, key, s_lo, s_hi = obj[order], key[order], s_lo[order], s_hi[order]
-    del s, d, nrm, rank, base
     end = np.searchsorted(s_lo, s_hi, side="right")
     pos = np.arange(len(obj))
     if group is None:
@@ -126,6 +137,10 @@ def _candidate_pairs(points, pad, normals, cell, group=None):
         yield i[ok], j[ok]
 
 
+def _dot(u, v):
+    return u[0] * v[0] + u[1] * v[1] + u[2] * v[2]
+
+
 def _cross(u, v):
     return np.stack([u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2],
                      u[0] * v[1] - u[1] * v[0]])
@@ -140,31 +155,29 @@ def triangles_intersect(a, b, tolerance=0.0):
     itself, so near-zero axes from parallel edges never separate by rounding noise.
     """
     hit = np.ones(len(a), dtype=bool)
-    alive = np.arange(len(a))
     # (vertex, coordinate, pair) layout: numpy is slow on many tiny inner loops of 3
-    pa_, pb_ = np.ascontiguousarray(a.transpose(1, 2, 0)), np.ascontiguousarray(b.transpose(1, 2, 0))
-    o = pb_[0].copy()
-    pa_ -= o                                # small coordinates keep the projections exact
-    pb_ -= o
-    state = [alive, pa_, pb_, pa_[[1, 2, 0]] - pa_, pb_[[1, 2, 0]] - pb_]
-    state += [_cross(state[3][0], state[3][1]), _cross(state[4][0], state[4][1])]
+    ta, tb = np.ascontiguousarray(a.transpose(1, 2, 0)), np.ascontiguousarray(b.transpose(1, 2, 0))
+    origin = tb[0].copy()
+    ta -= origin                            # small coordinates keep the projections exact
+    tb -= origin
+    t = {"idx": np.arange(len(a)), "a": ta, "b": tb,
+         "ea": ta[[1, 2, 0]] - ta, "eb": tb[[1, 2, 0]] - tb}
+    t["na"], t["nb"] = _cross(t["ea"][0], t["ea"][1]), _cross(t["eb"][0], t["eb"][1])
     # the planes separate most pairs: test them first, then carry only the survivors
-    axes = [lambda s: s[5], lambda s: s[6]]
-    axes += [lambda s, k=k: _cross(s[3][k], s[5]) for k in range(3)]
-    axes += [lambda s, k=k: _cross(s[4][k], s[6]) for k in range(3)]
-    axes += [lambda s, k=k, m=m: _cross(s[3][k], s[4][m]) for k in range(3) for m in range(3)]
+    axes = [lambda t: t["na"], lambda t: t["nb"]]
+    axes += [lambda t, k=k: _cross(t["ea"][k], t["na"]) for k in range(3)]
+    axes += [lambda t, k=k: _cross(t["eb"][k], t["nb"]) for k in range(3)]
+    axes += [lambda t, k=k, m=m: _cross(t["ea"][k], t["eb"][m])
+             for k in range(3) for m in range(3)]
     for axis_of in axes:
-        ax = axis_of(state)
-        va, vb = state[1], state[2]
-        pa = va[:, 0] * ax[0] + va[:, 1] * ax[1] + va[:, 2] * ax[2]
-        pb = vb[:, 0] * ax[0] + vb[:, 1] * ax[1] + vb[:, 2] * ax[2]
-        slack = tolerance * np.sqrt(ax[0] ** 2 + ax[1] ** 2 + ax[2] ** 2)
+        ax = axis_of(t)
+        pa, pb = _dot(t["a"].transpose(1, 0, 2), ax), _dot(t["b"].transpose(1, 0, 2), ax)
+        slack = tolerance * np.sqrt(_dot(ax, ax))
         sep = (pa.max(axis=0) < pb.min(axis=0) - slack) | (pb.max(axis=0) < pa.min(axis=0) - slack)
         if sep.any():
-            hit[state[0][sep]] = False
-            keep = ~sep
-            state = [x[..., keep] for x in state]
-            if not len(state[0]):
+            hit[t["idx"][sep]] = False
+            t = {key: x[..., ~sep] for key, x in t.items()}
+            if not len(t["idx"]):
                 break
     return hit
 
@@ -190,7 +203,8 @@ def self_intersections(mesh, max_pairs=None, tolerance=None):
     second = np.full(m, -1)
     second[owner[m:]] = np.arange(m, len(tris))
     v = mesh.positions[tris]
-    live = np.linalg.norm(np.cross(v[:, 1] - v[:, 0], v[:, 2] - v[:, 0]), axis=1) > 1e-12 * size ** 2
+    area2 = np.linalg.norm(np.cross(v[:, 1] - v[:, 0], v[:, 2] - v[:, 0]), axis=1)
+    live = area2 > 1e-12 * size ** 2
     normals = element_normals(mesh.positions, el)
     big = np.int64(max(m, 1))
     found, keys = [], np.zeros(0, dtype=np.int64)
@@ -198,7 +212,8 @@ def self_intersections(mesh, max_pairs=None, tolerance=None):
         keep = ~_share_node(el4[i], el4[j])
         i, j = i[keep], j[keep]
         # every triangle of one element against every triangle of the other
-        ta, tb = np.concatenate([i, second[i], i, second[i]]), np.concatenate([j, j, second[j], second[j]])
+        ta = np.concatenate([i, second[i], i, second[i]])
+        tb = np.concatenate([j, j, second[j], second[j]])
         ok = (ta >= 0) & (tb >= 0)
         ok[ok] = live[ta[ok]] & live[tb[ok]]
         hit = np.zeros(len(ta), dtype=bool)
@@ -304,31 +319,31 @@ def min_clearance_points(mesh, reference_separation, samples_per_element=2):
 
 
 def _closest_points(x, v):
-    """Closest points on triangles v (p, 3, 3) to points x (p, 3) and their barycentrics."""
-    a, b, c = v[:, 0], v[:, 1], v[:, 2]
-    n = np.cross(b - a, c - a)
-    nn = np.einsum("pi,pi->p", n, n)
+    """Closest points on triangles to points, coordinate-major: x (3, p), v (3 vertices,
+    3, p).  Returns the points (3, p) and their barycentrics (3, p)."""
+    a, b, c = v
+    n = _cross(b - a, c - a)
+    nn = _dot(n, n)
     with np.errstate(divide="ignore", invalid="ignore"):
-        la = np.einsum("pi,pi->p", np.cross(b - x, c - x), n) / nn
-        lb = np.einsum("pi,pi->p", np.cross(c - x, a - x), n) / nn
-    lam = np.stack([la, lb, 1.0 - la - lb], axis=1)
-    inside = np.all(lam >= 0, axis=1)       # NaN for a degenerate triangle: use its edges
+        la = _dot(_cross(b - x, c - x), n) / nn
+        lb = _dot(_cross(c - x, a - x), n) / nn
+    lam = np.stack([la, lb, 1.0 - la - lb])
+    inside = np.all(lam >= 0, axis=0)       # NaN for a degenerate triangle: use its edges
     # otherwise the nearest point lies on an edge
-    best_d = np.full(len(x), np.inf)
-    best_lam = np.zeros((len(x), 3))
+    best_d = np.full(x.shape[1], np.inf)
+    edge_lam = np.zeros_like(lam)
     for k in range(3):
-        p, q = v[:, k], v[:, (k + 1) % 3]
-        e = q - p
-        t = np.clip(np.einsum("pi,pi->p", x - p, e) / np.maximum(np.einsum("pi,pi->p", e, e),
-                                                                 1e-300), 0.0, 1.0)
-        d = np.linalg.norm(p + t[:, None] * e - x, axis=1)
+        p, e = v[k], v[(k + 1) % 3] - v[k]
+        t = np.clip(_dot(x - p, e) / np.maximum(_dot(e, e), 1e-300), 0.0, 1.0)
+        r = p + t * e - x
+        d = _dot(r, r)
         better = d < best_d
         best_d[better] = d[better]
-        best_lam[better] = 0.0
-        best_lam[better, k] = 1.0 - t[better]
-        best_lam[better, (k + 1) % 3] = t[better]
-    lam = np.where(inside[:, None], lam, best_lam)
-    return np.einsum("pv,pvi->pi", lam, v), lam
+        edge_lam[:, better] = 0.0
+        edge_lam[k, better] = 1.0 - t[better]
+        edge_lam[(k + 1) % 3, better] = t[better]
+    lam = np.where(inside, lam, edge_lam)
+    return lam[0] * a + lam[1] * b + lam[2] * c, lam
 
 
 def min_node_to_surface_distance(mesh, reference_separation):
@@ -345,6 +360,7 @@ def min_node_to_surface_distance(mesh, reference_separation):
     if not np.isfinite(d0):     # a surface point's reference is a mean of node references
         return np.inf, (-1, -1)
     pos, ref, el = mesh.positions, mesh.reference, mesh.elements
+    pos_t, ref_t = np.ascontiguousarray(pos.T), np.ascontiguousarray(ref.T)
     el4 = _nodes4(el)
     corners = pos[el4]
     nodes = np.flatnonzero(used_nodes_mask(el, mesh.n_nodes))
@@ -362,17 +378,20 @@ def min_node_to_surface_distance(mesh, reference_separation):
             keep = ~(el4[e] == node[:, None]).any(axis=1)
             node, e = node[keep], e[keep]
             # nearest point of the element: the nearer of its triangles' nearest points
-            tri = el[e, :3].copy()
-            q, lam = _closest_points(pos[node], pos[tri])
+            x = pos_t[:, node]
+            tri = el[e, :3].T.copy()
+            q, lam = _closest_points(x, pos_t[:, tri].transpose(1, 0, 2))
             quad = np.flatnonzero(el[e, 3] >= 0)
-            tri2 = el[e[quad]][:, [0, 2, 3]]
-            q2, lam2 = _closest_points(pos[node[quad]], pos[tri2])
-            nearer = (np.linalg.norm(q2 - pos[node[quad]], axis=1)
-                      < np.linalg.norm(q[quad] - pos[node[quad]], axis=1))
-            q[quad[nearer]], lam[quad[nearer]], tri[quad[nearer]] = q2[nearer], lam2[nearer], tri2[nearer]
-            d = np.linalg.norm(q - pos[node], axis=1)
-            r = np.einsum("pv,pvi->pi", lam, ref[tri])
-            d[np.linalg.norm(r - ref[node], axis=1) <= reference_separation] = np.inf
+            tri2 = el[e[quad]][:, [0, 2, 3]].T
+            q2, lam2 = _closest_points(x[:, quad], pos_t[:, tri2].transpose(1, 0, 2))
+            nearer = _dot(q2 - x[:, quad], q2 - x[:, quad]) < _dot(q[:, quad] - x[:, quad],
+                                                                  q[:, quad] - x[:, quad])
+            sel = quad[nearer]
+            q[:, sel], lam[:, sel], tri[:, sel] = q2[:, nearer], lam2[:, nearer], tri2[:, nearer]
+            d = np.sqrt(_dot(q - x, q - x))
+            r = lam[0] * ref_t[:, tri[0]] + lam[1] * ref_t[:, tri[1]] + lam[2] * ref_t[:, tri[2]]
+            r -= ref_t[:, node]
+            d[np.sqrt(_dot(r, r)) <= reference_separation] = np.inf
             if len(d) and d.min() < best:
                 k = int(np.argmin(d))
                 best, pair = float(d[k]), (int(node[k]), int(e[k]))
