@@ -10,6 +10,7 @@ from freecad.airbagfold import api
 from freecad.airbagfold.core.errors import AirbagFoldError
 from freecad.airbagfold.plan_runner import run_plan
 from independent import edge_check, polygon_area, polygon_of, read_deck, signed_volume
+from independent_intersect import count_self_intersections, min_clearance
 
 from conftest import REPO
 
@@ -105,6 +106,9 @@ def test_paper_case_study_plan(tmp_path, freecad):
     assert abs(ref_area - exact) / exact < 0.005
     coords = np.array(list(nodes.values()))
     assert len({tuple(np.round(c, 6)) for c in coords}) == len(coords)
+    assert count_self_intersections(nodes, polys) == 0
+    # fabric points more than 3 mesh sizes apart on the fabric keep at least half the gap
+    assert min_clearance(nodes, reference, polys, 3 * 10.0) >= 0.5 * 0.4
     moved = sum(1 for i in nodes if math.dist(nodes[i], reference[i]) > 1.0)
     assert moved > 0.5 * len(nodes)
     # the package: four folds of a 640 mm disc at +-160 mm

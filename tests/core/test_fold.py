@@ -25,6 +25,9 @@ def area(mesh, which="positions"):
 
 
 def assert_valid(mesh, before):
+    from freecad.airbagfold.core.intersect import min_clearance, self_intersections
+    assert len(self_intersections(mesh)) == 0
+    assert min_clearance(mesh, 30.0)[0] >= 0.5 * GAP
     edges = topology.edge_use_report(mesh.elements, mesh.n_nodes)
     assert edges["boundary_edges"] == 0 and edges["nonmanifold_edges"] == 0
     assert topology.inconsistent_edge_count(mesh.elements, mesh.n_nodes) == 0
@@ -153,3 +156,27 @@ def test_random_fold_lines(bag, angle, offset, side, sense):
     assert_valid(out, bag)
     assert abs(area(out) / area(bag) - 1) < 2e-4
     assert edge_strain(out)["flat"]["max_percent"] < 1e-6
+
+
+@pytest.fixture(scope="module")
+def sixteen_layers():
+    pos, el = two_panels(60, 20, 600.0, 200.0, GAP)
+    flat = assemble_bag(pos, el, gap=GAP, size=10.0)
+    mesh = flat
+    for x in (150.0, 75.0, 37.5):                 # a roll: each fold doubles the stack
+        mesh = fold(mesh, FoldSpec((x, 0.0), (0.0, 1.0), 4.0, "right", "clockwise"))
+    return flat, mesh
+
+
+def test_sixteen_layer_roll_is_valid(sixteen_layers):
+    flat, mesh = sixteen_layers
+    assert_valid(mesh, flat)
+    assert layer_count(mesh) == 16
+    assert edge_strain(mesh)["flat"]["max_percent"] < 1e-6
+
+
+@pytest.mark.xfail(strict=True, reason="earlier bends parallel to the fold line do not roll "
+                   "yet: a roll to 16 layers changes the area by about 1.3 % (issue 3 note)")
+def test_sixteen_layer_roll_keeps_area(sixteen_layers):
+    flat, mesh = sixteen_layers
+    assert abs(area(mesh) / area(flat) - 1) < 2e-4
