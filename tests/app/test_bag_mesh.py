@@ -9,6 +9,7 @@ import pytest
 from freecad.airbagfold import api
 from freecad.airbagfold.core.errors import AirbagFoldError
 from freecad.airbagfold.plan_runner import run_plan
+from persistence import assert_reopens_identical
 from independent import (characteristic_length, edge_check, polygon_area, polygon_of,
                          read_deck, signed_volume)
 
@@ -166,21 +167,4 @@ def test_saved_document_reopens_with_identical_mesh_without_recompute(doc, tmp_p
     mesh = api.make_bag_mesh(api.make_bag(api.disc_outline(300, doc=doc)), size=15,
                              elements="tria")
     doc.recompute()
-    original = api.layered_mesh(mesh).copy()
-    path = str(tmp_path / "saved.FCStd")
-    doc.saveAs(path)
-    name = mesh.Name
-    freecad.closeDocument(doc.Name)
-    reopened = freecad.openDocument(path)
-    try:
-        again = reopened.getObject(name)
-        assert "Touched" not in again.State and "Invalid" not in again.State
-        restored = api.layered_mesh(again)
-        for name in ("positions", "reference", "elements", "part", "kind"):
-            assert np.array_equal(getattr(restored, name), getattr(original, name))
-        fem = again.FemMesh
-        assert fem.NodeCount == original.n_nodes and fem.FaceCount == original.n_elements
-        assert np.allclose(np.array([tuple(fem.Nodes[i + 1]) for i in range(fem.NodeCount)]),
-                           original.positions)
-    finally:
-        freecad.closeDocument(reopened.Name)
+    assert_reopens_identical(freecad, doc, mesh, str(tmp_path / "saved.FCStd"))

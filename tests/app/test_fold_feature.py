@@ -13,6 +13,7 @@ from independent import edge_check, polygon_area, polygon_of, read_deck, signed_
 from independent_intersect import count_self_intersections, min_clearance
 
 from conftest import REPO
+from persistence import assert_reopens_identical
 
 
 @pytest.fixture
@@ -71,22 +72,7 @@ def test_add_fold_refuses_bad_arguments(doc, folded):
 
 
 def test_folds_reopen_identical_without_recompute(doc, folded, tmp_path, freecad):
-    _, _, f2 = folded
-    original = api.layered_mesh(f2).copy()
-    path = str(tmp_path / "folded.FCStd")
-    doc.saveAs(path)
-    name = f2.Name
-    freecad.closeDocument(doc.Name)
-    reopened = freecad.openDocument(path)
-    try:
-        again = reopened.getObject(name)
-        assert "Touched" not in again.State and "Invalid" not in again.State
-        restored = api.layered_mesh(again)
-        for field in ("positions", "reference", "elements", "part", "kind"):
-            assert np.array_equal(getattr(restored, field), getattr(original, field))
-        assert again.FemMesh.NodeCount == original.n_nodes
-    finally:
-        freecad.closeDocument(reopened.Name)
+    assert_reopens_identical(freecad, doc, folded[2], str(tmp_path / "folded.FCStd"))
 
 
 def test_paper_case_study_plan(tmp_path, freecad):

@@ -7,22 +7,9 @@ import FreeCAD
 from ..core.layered_mesh import LayeredMesh
 
 
-class FeatureProxy:
-    """Base proxy: property set-up that also runs on restore (so documents saved by an older
-    version get the properties added since, with defaults), and serialisation for FreeCAD
-    0.20 (__getstate__) and 1.x (dumps)."""
-
-    Type = "AirbagFold::Feature"
-
-    def __init__(self, obj):
-        obj.Proxy = self
-        self.add_properties(obj)
-
-    def add_properties(self, obj):
-        """Add missing properties; must be idempotent."""
-
-    def onDocumentRestored(self, obj):
-        self.add_properties(obj)
+class Stateless:
+    """Proxies keep their data in properties: nothing to serialise, for FreeCAD 0.20
+    (__getstate__) and 1.x (dumps) alike."""
 
     def dumps(self):
         return None
@@ -35,6 +22,23 @@ class FeatureProxy:
 
     def __setstate__(self, state):
         return self.loads(state)
+
+
+class FeatureProxy(Stateless):
+    """Base proxy: property set-up that also runs on restore, so documents saved by an older
+    version get the properties added since, with defaults."""
+
+    Type = "AirbagFold::Feature"
+
+    def __init__(self, obj):
+        obj.Proxy = self
+        self.add_properties(obj)
+
+    def add_properties(self, obj):
+        """Add missing properties; must be idempotent."""
+
+    def onDocumentRestored(self, obj):
+        self.add_properties(obj)
 
 
 def add_property(obj, type_id, name, group, doc, default=None, read_only=False, hidden=False):

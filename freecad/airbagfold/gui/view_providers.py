@@ -6,6 +6,7 @@ import FreeCAD
 import FreeCADGui
 
 from .. import icon_path
+from ..features.base import Stateless
 
 # FEM's mesh display modes, most readable first: element edges, no node dots (which
 # clutter a fine mesh); names may differ between FreeCAD releases.
@@ -13,8 +14,8 @@ MESH_DISPLAY_MODES = ("Faces & Wireframe", "Faces, Wireframe & Nodes", "Wirefram
 MESH_COLOUR = (0.80, 0.88, 1.00)  # light fabric blue: black element edges stand out on it
 
 
-class ViewProviderProxy:
-    """Base: icon and serialisation for FreeCAD 0.20 (__getstate__) and 1.x (dumps)."""
+class ViewProviderProxy(Stateless):
+    """Base: icon; serialisation comes from Stateless."""
 
     ICON = "AirbagFold"
 
@@ -35,18 +36,6 @@ class ViewProviderProxy:
 
     def onChanged(self, vobj, prop):
         return
-
-    def dumps(self):
-        return None
-
-    def loads(self, state):
-        return None
-
-    def __getstate__(self):
-        return self.dumps()
-
-    def __setstate__(self, state):
-        return self.loads(state)
 
 
 class ViewProviderBag(ViewProviderProxy):
