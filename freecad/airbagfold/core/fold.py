@@ -31,6 +31,7 @@ import scipy.sparse as sp
 from scipy.sparse.linalg import spsolve
 
 from .cut import cut_region
+from .rolling import corner_vertices, find_rolling_bends, zone_nodes
 from .errors import AirbagFoldError
 from .geometry import element_areas
 from .layered_mesh import KIND_BEND, KIND_FLAT, KIND_RIM, KIND_TRANSIENT, LayeredMesh
@@ -41,6 +42,7 @@ SENSES = ("anticlockwise", "clockwise")
 DEFAULT_BEND_RESOLUTION = 4     # chords per half turn
 DEFAULT_CLEARANCE = 0.2         # mm
 TRANSIENT_TOLERANCE = 1e-6
+FLAT_STRAIN = 1e-6             # a moved flat element strained more than this is transient
 SNAP_ROWS = 0.05
 CONNECTOR_STIFFNESS = 1e4       # weight of "rho equal across a connector" against shear
 CONNECTOR_PULLS = (1e2, 1e1, 1.0, 0.1)   # hold of connectors on their mean rho, tried in turn
@@ -106,7 +108,7 @@ def _node_areas(positions, elements, n_nodes, area):
     return np.bincount(elements[valid], share, n_nodes)
 
 
-def solve_rho(mesh, radius_eff, moving, bend_zone, connector_pull=1e2):
+def solve_rho(mesh, radius_eff, moving, bend_zone, connector_pull=1e2, exclude=None):
     """The rate field rho (mm) on every node (see the module doc).
 
     Least squares over the moving part: rho's gradient along every edge (the shear and
@@ -122,6 +124,8 @@ def solve_rho(mesh, radius_eff, moving, bend_zone, connector_pull=1e2):
     # only elements touching the moving part matter
     el_all = mesh.elements
     touching = (moving[np.maximum(el_all, 0)] & (el_all >= 0)).any(axis=1)
+    if exclude is not None:
+        touching &= ~exclude              # rolling bends: their layers keep their own rho
     elements, kinds = el_all[touching], mesh.kind[touching]
     # each edge weighs area / length^2, like a gradient term (a sliver's short edge is stiff)
     pairs, owner = directed_edges(elements)
@@ -181,13 +185,21 @@ def fold(mesh, spec, check_penetration=True):
     step, and a fold that still penetrates is refused.
     """
     spec.validate()
-    for connector_pull in CONNECTOR_PULLS:
-        out = _fold_with(mesh, spec, connector_pull)
-        if not check_penetration:
-            return out
-        pairs = penetrating_pairs(out, mesh, max_pairs=1)   # one is enough to reject
-        if len(pairs) == 0:
-            return out
+    attempts = [(True, CONNECTOR_PULLS[0])] + [(False, pull) for pull in CONNECTOR_PULLS]
+    good = []
+    for roll, connector_pull in attempts:
+        out, rolled = _fold_with(mesh, spec, connector_pull, roll)
+        if roll and not rolled:
+            continue                      # nothing to roll: the same as holding
+        if check_penetration and len(penetrating_pairs(out, mesh, max_pairs=1)):
+            continue                      # one intersecting pair is enough to reject
+        good.append(out)
+        if not roll:
+            break
+    if good:
+        # rolling or holding the earlier bends: whichever keeps the area best, and at equal
+        # area (within 0.002 %) the one that strains the fabric least
+        return min(good, key=_quality_key)
     pairs = penetrating_pairs(out, mesh)
     where = out.positions[out.elements[pairs[0, 0], :3]].mean(axis=0)
     raise AirbagFoldError(
@@ -227,8 +239,10 @@ def penetrating_pairs(folded, before, max_pairs=None):
     return pairs[moved_el[pairs[:, 0]] | moved_el[pairs[:, 1]]]
 
 
-def _fold_with(mesh, spec, connector_pull):
-    """One attempt at the fold with the given hold of the connectors (see solve_rho)."""
+def _fold_with(mesh, spec, connector_pull, roll=True):
+    """One attempt at the fold with the given hold of the connectors (see solve_rho), and
+    with earlier bends parallel to the line rolling (see rolling.py) or held.  Returns the
+    folded mesh and the number of bends that rolled."""
     p, d, nvec, s = _frame(spec)
     n_rows = int(spec.bend_resolution)
     x = mesh.positions
@@ -261,8 +275,30 @@ def _fold_with(mesh, spec, connector_pull):
             f"the part beyond the fold line is only {reach:.3g} mm wide, less than the "
             f"{np.pi * innermost:.3g} mm the bend needs: too small to fold with width "
             f"{spec.width:g} mm")
-    bend_zone = moving & (t <= np.pi * radius_eff + _edge_scale(mesh))
-    rho = solve_rho(mesh, radius_eff, moving, bend_zone, connector_pull)
+    h = _edge_scale(mesh)
+    bend_zone = moving & (t <= np.pi * radius_eff + h)
+    v = (x - p) @ d
+    tol = 1e-6 * scale
+    bends = []
+    margin = 1.5 * h
+    if roll:
+        bends = [b for b in find_rolling_bends(mesh, t, v, 0.0, tol)
+                 if _rolls_on_the_flat(b, z_c, spec.over, chord_factor, margin)]
+    rolling_el = np.zeros(mesh.n_elements, dtype=bool)
+    for bend in bends:
+        rolling_el[bend.elements] = True
+    if bends:
+        # rim strips closing the rolling bends' ends roll with them
+        el0 = mesh.elements
+        in_bend_nodes = np.zeros(mesh.n_nodes, dtype=bool)
+        for bend in bends:
+            in_bend_nodes[bend.nodes] = True
+        rolling_el |= (mesh.kind == KIND_RIM) & np.where(el0 >= 0, in_bend_nodes[
+            np.maximum(el0, 0)], True).all(axis=1)
+    rho = solve_rho(mesh, radius_eff, moving, bend_zone, connector_pull,
+                    exclude=rolling_el if bends else None)
+    for bend in bends:
+        bend.set_rho(v, z, rho, tol)
 
     # cut along t = k pi rho / N (k = 0..N); rho rides along as a field that is never zero
     fields = [t - (k / n_rows) * np.pi * rho for k in range(n_rows + 1)]
@@ -274,8 +310,19 @@ def _fold_with(mesh, spec, connector_pull):
     lo = np.where(valid, fields[-1][safe], np.inf).min(axis=1)     # t - pi rho
     hi = np.where(valid, fields[0][safe], -np.inf).max(axis=1)     # t
     band = (lo < 0) & (hi > 0)
-    cut, info = cut_region(mesh, fields, band, carry=[rho],
-                           snap_limit=SNAP_ROWS * row_spacing)
+    limits = [SNAP_ROWS * row_spacing] * len(fields)
+    for bend in bends:
+        # the material lines that will lie on the U's corners once it has rolled
+        zone = zone_nodes(bend, t, v, z, margin, tol)
+        band |= np.where(valid, zone[safe], False).any(axis=1)
+        s_path = bend.path_parameter(t, z)
+        corners = corner_vertices(bend)
+        chord = float(np.min(np.diff(bend.vertex_s[corners])))
+        sigma = bend.sigma(v)
+        for j in corners:
+            fields.append(s_path - (bend.vertex_s[j] - sigma))
+            limits.append(SNAP_ROWS * chord)
+    cut, info = cut_region(mesh, fields, band, carry=[rho], snap_limit=np.array(limits))
     rho = info["carry"][0]
     x = cut.positions
     t = s * ((x - p) @ nvec)
@@ -301,6 +348,19 @@ def _fold_with(mesh, spec, connector_pull):
     new_z = z_c + lift if spec.over else z_c - lift
     new_t = np.where(moving, new_t, t)
     new_z = np.where(moving, new_z, z)
+    on_a_flat = np.zeros(cut.n_nodes, dtype=bool)        # rolled fabric now on a flat
+    on_b_flat = np.zeros(cut.n_nodes, dtype=bool)
+    rolled = np.zeros(cut.n_nodes, dtype=bool)
+    for bend in bends:
+        # a rolling bend's fabric runs along its path by sigma, then mirrors with rho_mid
+        zone = zone_nodes(bend, t, v, z, margin, tol) & moving
+        target = bend.path_parameter(t[zone], z[zone]) + bend.sigma(v[zone])
+        tp, zp = bend.path_point(target)
+        new_t[zone] = np.pi * bend.rho_mid(v[zone]) - tp
+        new_z[zone] = 2 * z_c - zp
+        rolled[zone] = True
+        on_a_flat[zone] = target <= 1e-9
+        on_b_flat[zone] = target >= bend.length - 1e-9
     positions = p + v[:, None] * d + (s * new_t)[:, None] * nvec
     positions[:, 2] = new_z
     positions[~moving] = x[~moving]
@@ -323,7 +383,53 @@ def _fold_with(mesh, spec, connector_pull):
     panel = (kind == KIND_FLAT) | (kind == KIND_TRANSIENT)
     kind[panel & in_bend_el] = KIND_BEND
     kind[(kind == KIND_FLAT) & el_moving & (el_dev > TRANSIENT_TOLERANCE)] = KIND_TRANSIENT
-    return LayeredMesh(positions, cut.reference, cut.elements, cut.part, kind)
+    if bends:
+        # after rolling, fabric on a U's path is bend where it now lies on the U
+        on_path = np.where(valid, rolled[safe], True).all(axis=1)
+        flat_now = (np.where(valid, on_a_flat[safe], True).all(axis=1)
+                    | np.where(valid, on_b_flat[safe], True).all(axis=1))
+        was = kind[on_path]
+        kind[on_path] = np.where(flat_now[on_path],
+                                 np.where(was == KIND_BEND, KIND_FLAT, was),
+                                 np.where(was == KIND_RIM, KIND_RIM, KIND_BEND))
+    # whatever the bookkeeping, moved panel fabric that no longer lies level is in a bend
+    # (a node taken onto a bend line by the cut's snapping tilts its element a little)
+    heights = np.where(valid, positions[safe, 2], positions[safe[:, :1], 2])
+    tilted = el_moving & (np.ptp(heights, axis=1) > tol)
+    panel = (kind == KIND_FLAT) | (kind == KIND_TRANSIENT)
+    kind[panel & tilted] = KIND_BEND
+    # and moved flat fabric that is strained at all is a transient patch
+    flat_moved = np.flatnonzero((kind == KIND_FLAT) & el_moving)
+    if len(flat_moved):
+        e = el[flat_moved]
+        nxt = np.roll(e, -1, axis=1)
+        tri = e[:, 3] < 0
+        nxt[tri, 2] = e[tri, 0]
+        e, nxt = np.where(e < 0, e[:, :1], e), np.where(nxt < 0, e[:, :1], nxt)
+        now = np.linalg.norm(positions[e] - positions[nxt], axis=2)
+        ref = np.linalg.norm(cut.reference[e] - cut.reference[nxt], axis=2)
+        strained = (np.abs(now - ref) > FLAT_STRAIN * np.maximum(ref, 1e-300)).any(axis=1)
+        kind[flat_moved[strained]] = KIND_TRANSIENT
+    return LayeredMesh(positions, cut.reference, cut.elements, cut.part, kind), len(bends)
+
+
+def _quality_key(mesh):
+    from .report import edge_strain
+    area = element_areas(mesh.positions, mesh.elements).sum()
+    change = abs(area / element_areas(mesh.reference, mesh.elements).sum() - 1.0)
+    strain = edge_strain(mesh)["transient"]["p99_percent"] or 0.0
+    return (round(change / 2e-5), strain)
+
+
+def _rolls_on_the_flat(bend, z_c, over, chord_factor, margin):
+    """Whether the bend and the fabric it will take in lie beyond the new bend, on the
+    mirrored flat (a bend inside the new bend is held, not rolled)."""
+    r_a, r_b = (z_c - bend.z_a, z_c - bend.z_b) if over else (bend.z_a - z_c, bend.z_b - z_c)
+    sigma = np.pi * abs(r_a - r_b) * chord_factor / 2.0
+    bend_end = np.pi * max(r_a, r_b) * chord_factor
+    nearest = bend.t_end - (sigma + margin) if bend.bulge > 0 else \
+        bend.t_end - 0.5 * (bend.z_b - bend.z_a) - margin
+    return nearest > bend_end
 
 
 def _edge_scale(mesh):
