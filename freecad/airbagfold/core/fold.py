@@ -46,6 +46,7 @@ FLAT_STRAIN = 1e-6             # a moved flat element strained more than this is
 SNAP_ROWS = 0.05
 CONNECTOR_STIFFNESS = 1e4       # weight of "rho equal across a connector" against shear
 CONNECTOR_PULLS = (1e2, 1e1, 1.0, 0.1)   # hold of connectors on their mean rho, tried in turn
+ALONG_FRACTION = 0.7             # ... or along t: a connector crossing the line, node to node
 ACROSS_FRACTION = 0.2           # an edge runs across a connector if R changes this much                # a node within this fraction of a bend row counts as on it      # relative deviation of rho that marks a transient patch
 
 
@@ -108,7 +109,8 @@ def _node_areas(positions, elements, n_nodes, area):
     return np.bincount(elements[valid], share, n_nodes)
 
 
-def solve_rho(mesh, radius_eff, moving, bend_zone, connector_pull=1e2, exclude=None):
+def solve_rho(mesh, radius_eff, moving, bend_zone, connector_pull=1e2, exclude=None,
+              along_t=None):
     """The rate field rho (mm) on every node (see the module doc).
 
     Least squares over the moving part: rho's gradient along every edge (the shear and
@@ -149,6 +151,10 @@ def solve_rho(mesh, radius_eff, moving, bend_zone, connector_pull=1e2, exclude=N
         pa, pb = pa[ok], pb[ok]
         dist = np.linalg.norm(mesh.positions[pa] - mesh.positions[pb], axis=1)
         steep = np.abs(radius_eff[pa] - radius_eff[pb]) > ACROSS_FRACTION * dist
+        # and along t: a connector running across the fold line must not change its rate
+        # from node to node, or its nodes would overtake each other on the folded flat
+        if along_t is not None:
+            steep |= np.abs(along_t[pa] - along_t[pb]) > ALONG_FRACTION * dist
         pa, pb, dist = pa[steep], pb[steep], dist[steep]
         tie = CONNECTOR_STIFFNESS * np.median(weight) * np.ones(len(pa))
         a, b, weight = (np.concatenate([a, pa]), np.concatenate([b, pb]),
@@ -296,7 +302,7 @@ def _fold_with(mesh, spec, connector_pull, roll=True):
         rolling_el |= (mesh.kind == KIND_RIM) & np.where(el0 >= 0, in_bend_nodes[
             np.maximum(el0, 0)], True).all(axis=1)
     rho = solve_rho(mesh, radius_eff, moving, bend_zone, connector_pull,
-                    exclude=rolling_el if bends else None)
+                    exclude=rolling_el if bends else None, along_t=t)
     for bend in bends:
         bend.set_rho(v, z, rho, tol)
 
