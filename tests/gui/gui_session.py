@@ -157,6 +157,20 @@ def run():
     check("screenshot", stats.get("non_background", 0) > 0.1 and stats.get("dark", 0) > 0.01,
           stats)
 
+    # A fold from the console in the GUI: its view provider, and the mesh it covers hidden.
+    fold = api.add_fold(mesh, (60, 0), (0, 1), width=4, side="right", sense="clockwise")
+    doc.recompute()
+    check("fold_valid", "Invalid" not in fold.State and fold.LayerCount == 4,
+          (fold.State, fold.LayerCount))
+    check("fold_view_provider", isinstance(fold.ViewObject.Proxy,
+                                           view_providers.ViewProviderFold)
+          and fold.ViewObject.Proxy.getIcon().endswith("AirbagFold_Fold.svg"))
+    check("fold_hides_mesh", fold.ViewObject.Visibility and not mesh.ViewObject.Visibility)
+    view.viewIsometric()
+    view.fitAll()
+    QtGui.QApplication.processEvents()
+    view.saveImage(os.path.join(OUT, "folded_bag.png"), 1280, 960, "White")
+
     # Two sketches: first the top Outline, then the BottomOutline.
     bottom = api.disc_outline(300, doc=doc, name="BottomOutline")
     doc.recompute()
@@ -169,16 +183,18 @@ def run():
 
     # View providers survive save and reopen (their module and class names are in the file).
     path = os.path.join(tempfile.mkdtemp(prefix="airbagfold-gui-"), "session.FCStd")
-    bag_name = bag.Name
+    bag_name, fold_name = bag.Name, fold.Name
     doc.saveAs(path)
     FreeCAD.closeDocument(doc.Name)
     doc = FreeCAD.openDocument(path)
     mesh, bag = doc.getObject(mesh_name), doc.getObject(bag_name)
+    fold = doc.getObject(fold_name)
     check("reopened_view_providers",
           isinstance(bag.ViewObject.Proxy, view_providers.ViewProviderBag)
           and isinstance(mesh.ViewObject.Proxy, view_providers.ViewProviderBagMesh),
           (bag.ViewObject.Proxy, mesh.ViewObject.Proxy))
-    check("reopened_visibility", mesh.ViewObject.Visibility and not bag.ViewObject.Visibility)
+    check("reopened_visibility", fold.ViewObject.Visibility and not mesh.ViewObject.Visibility
+          and not bag.ViewObject.Visibility)
 
 
 def main():
