@@ -45,7 +45,7 @@ TRANSIENT_TOLERANCE = 1e-6
 FLAT_STRAIN = 1e-6             # a moved flat element strained more than this is transient
 SNAP_ROWS = 0.05
 CONNECTOR_STIFFNESS = 1e4       # weight of "rho equal across a connector" against shear
-CONNECTOR_PULLS = (1e2, 1e1, 1.0, 0.1)   # hold of connectors on their mean rho, tried in turn
+CONNECTOR_PULLS = (1e2, 1.0, 0.1)        # hold of connectors on their mean rho, tried in turn
 ALONG_FRACTION = 0.7             # ... or along t: a connector crossing the line, node to node
 ACROSS_FRACTION = 0.2           # an edge runs across a connector if R changes this much                # a node within this fraction of a bend row counts as on it      # relative deviation of rho that marks a transient patch
 
@@ -195,13 +195,15 @@ def fold(mesh, spec, check_penetration=True):
     good = []
     for roll, connector_pull in attempts:
         out, rolled = _fold_with(mesh, spec, connector_pull, roll)
-        if roll and not rolled:
+        if out is None:
             continue                      # nothing to roll: the same as holding
         if check_penetration and len(penetrating_pairs(out, mesh, max_pairs=1)):
             continue                      # one intersecting pair is enough to reject
         good.append(out)
         if not roll:
             break
+    if len(good) == 1:
+        return good[0]
     if good:
         # rolling or holding the earlier bends: whichever keeps the area best, and at equal
         # area (within 0.002 %) the one that strains the fabric least
@@ -290,6 +292,8 @@ def _fold_with(mesh, spec, connector_pull, roll=True):
     if roll:
         bends = [b for b in find_rolling_bends(mesh, t, v, 0.0, tol)
                  if _rolls_on_the_flat(b, z_c, spec.over, chord_factor, margin)]
+        if not bends:
+            return None, 0                # nothing rolls: holding is the same fold
     rolling_el = np.zeros(mesh.n_elements, dtype=bool)
     for bend in bends:
         rolling_el[bend.elements] = True
