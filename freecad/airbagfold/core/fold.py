@@ -23,6 +23,11 @@ near the fold line (a sparse Laplace solve), which spreads the stagger as small 
 shear over the panels (transient patches) instead of tearing one row of connector elements.
 The mesh is first cut (conforming, see cut.py) along the level sets t = k pi rho / N, so
 that mesh lines follow the bend boundaries and every element lies within one chord.
+
+An earlier bend parallel to the line, on the folded flat, may roll instead (rolling.py).
+Every result is searched for self-intersections; the fold tries rolling and holding, and
+softer holds of the connectors, keeps the best result that does not penetrate, and refuses
+the fold when none is left.
 """
 from dataclasses import dataclass
 
@@ -41,13 +46,13 @@ SIDES = ("left", "right")
 SENSES = ("anticlockwise", "clockwise")
 DEFAULT_BEND_RESOLUTION = 4     # chords per half turn
 DEFAULT_CLEARANCE = 0.2         # mm
-TRANSIENT_TOLERANCE = 1e-6
-FLAT_STRAIN = 1e-6             # a moved flat element strained more than this is transient
-SNAP_ROWS = 0.05
+TRANSIENT_TOLERANCE = 1e-6      # relative deviation of rho that marks a transient patch
+FLAT_STRAIN = 1e-6              # a moved flat element strained more than this is transient
+SNAP_ROWS = 0.05                # a node within this fraction of a bend row counts as on it
 CONNECTOR_STIFFNESS = 1e4       # weight of "rho equal across a connector" against shear
-CONNECTOR_PULLS = (1e2, 1.0, 0.1)        # hold of connectors on their mean rho, tried in turn
-ALONG_FRACTION = 0.7             # ... or along t: a connector crossing the line, node to node
-ACROSS_FRACTION = 0.2           # an edge runs across a connector if R changes this much                # a node within this fraction of a bend row counts as on it      # relative deviation of rho that marks a transient patch
+CONNECTOR_PULLS = (1e2, 1.0, 0.1)   # hold of connectors on their own rho, tried in turn
+ACROSS_FRACTION = 0.2           # node pairs of a connector tied where R changes this much,
+ALONG_FRACTION = 0.7            # ... or t does (a connector crossing the line)
 
 
 @dataclass
