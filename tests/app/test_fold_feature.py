@@ -110,3 +110,50 @@ def test_paper_case_study_plan(tmp_path, freecad):
     saved = json.loads((tmp_path / "report.json").read_text())
     assert saved["steps"][-1]["area_change_percent"] == pytest.approx(
         100 * (area - ref_area) / ref_area, abs=1e-4)
+
+
+L_OBLIQUE = {
+    "name": "l_oblique",
+    "bag": {"outline": {"polygon": {"points": [[0, 0], [400, 0], [400, 180], [180, 180],
+                                               [180, 360], [0, 360]]}}},
+    "mesh": {"size": 10},
+    "folds": [
+        {"point": [300, 0], "direction": [0.3, 1], "width": 4, "side": "right",
+         "sense": "anticlockwise"},                                     # under the bottom
+        {"point": [0, 260], "direction": [1, -0.2], "width": 4, "side": "left",
+         "sense": "clockwise"},                                         # under, oblique
+        {"point": [90, 0], "direction": [0, 1], "width": 6, "side": "left",
+         "sense": "anticlockwise"},                                     # over, 8+ layers
+    ]}
+
+
+@pytest.fixture(scope="module")
+def l_oblique_deck(tmp_path_factory, freecad):
+    out = tmp_path_factory.mktemp("l_oblique")
+    report = run_plan(L_OBLIQUE, str(out), pictures=False)
+    return report, read_deck(str(out / "l_oblique.k"))
+
+
+def test_unseen_plan_keeps_the_guarantees(l_oblique_deck):
+    """An L-shaped bag, oblique folds under the bottom, then over: judged on the deck."""
+    report, (nodes, shells, parts, reference) = l_oblique_deck
+    polys = [polygon_of(conn) for _, conn in shells.values()]
+    assert edge_check(polys) == (0, 0)
+    assert signed_volume(nodes, polys) > 0
+    assert count_self_intersections(nodes, polys) == 0
+    assert min_clearance(nodes, reference, polys, 30.0) >= 0.2
+    assert report["layers"] >= 8
+    assert report["edge_strain"]["flat"]["max_percent"] < 1e-6
+    area = sum(polygon_area([nodes[n] for n in p]) for p in polys)
+    ref = sum(polygon_area([reference[n] for n in p]) for p in polys)
+    assert abs(area / ref - 1) < 0.005
+
+
+@pytest.mark.xfail(strict=True, reason="an earlier bend oblique to a later fold line is held "
+                   "(neither rolled nor crossing): about 0.15 % area change (issue 3 note)")
+def test_unseen_plan_meets_the_area_target(l_oblique_deck):
+    _, (nodes, shells, _, reference) = l_oblique_deck
+    polys = [polygon_of(conn) for _, conn in shells.values()]
+    area = sum(polygon_area([nodes[n] for n in p]) for p in polys)
+    ref = sum(polygon_area([reference[n] for n in p]) for p in polys)
+    assert abs(area / ref - 1) < 0.0002
