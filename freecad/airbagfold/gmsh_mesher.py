@@ -37,14 +37,24 @@ def configure(gmsh_obj, size, quads):
             setattr(gmsh_obj, name, value)
 
 
+GMSH_ATTEMPTS = 3   # Debian's Gmsh 4.8.4 now and then exits without writing the mesh
+
+
 def run_gmsh(gmsh_obj):
     """Run Gmsh on the object's current settings; returns the FemMesh it made."""
     from femmesh.gmshtools import GmshTools
-    tools = GmshTools(gmsh_obj)
-    error = tools.create_mesh()
-    fem = gmsh_obj.FemMesh
-    if fem is None or fem.FaceCount == 0:
-        raise AirbagFoldError(f"Gmsh made no mesh: {error.strip() or 'no message'}")
-    if error and error.strip():
-        FreeCAD.Console.PrintLog(f"Gmsh: {error.strip()}\n")
-    return fem
+    reason = "no message"
+    for attempt in range(1, GMSH_ATTEMPTS + 1):
+        try:
+            error = GmshTools(gmsh_obj).create_mesh()
+        except RuntimeError as exc:        # FEM could not read the mesh file Gmsh should write
+            reason = str(exc)
+            FreeCAD.Console.PrintWarning(f"Gmsh run {attempt} wrote no mesh ({reason})\n")
+            continue
+        fem = gmsh_obj.FemMesh
+        if fem is not None and fem.FaceCount > 0:
+            if error and error.strip():
+                FreeCAD.Console.PrintLog(f"Gmsh: {error.strip()}\n")
+            return fem
+        reason = error.strip() or "an empty mesh"
+    raise AirbagFoldError(f"Gmsh made no mesh in {GMSH_ATTEMPTS} runs: {reason}")
