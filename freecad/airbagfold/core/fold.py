@@ -202,7 +202,9 @@ def fold(mesh, spec, check_penetration=True):
         out, rolled = _fold_with(mesh, spec, connector_pull, roll)
         if out is None:
             continue                      # nothing to roll: the same as holding
-        if check_penetration and len(penetrating_pairs(out, mesh, max_pairs=1)):
+        if check_penetration and len(penetrating_pairs(out, mesh, max_pairs=1,
+                                                        stationary_candidates=_near_line(
+                                                            out, spec, mesh))):
             continue                      # one intersecting pair is enough to reject
         good.append(out)
         if not roll:
@@ -213,7 +215,7 @@ def fold(mesh, spec, check_penetration=True):
         # rolling or holding the earlier bends: whichever keeps the area best, and at equal
         # area (within 0.002 %) the one that strains the fabric least
         return min(good, key=_quality_key)
-    pairs = penetrating_pairs(out, mesh)
+    pairs = penetrating_pairs(out, mesh, stationary_candidates=_near_line(out, spec, mesh))
     where = out.positions[out.elements[pairs[0, 0], :3]].mean(axis=0)
     raise AirbagFoldError(
         f"the fold would make the fabric penetrate itself ({len(pairs)} element pairs "
@@ -221,9 +223,13 @@ def fold(mesh, spec, check_penetration=True):
         "try a larger width or another fold line")
 
 
-def penetrating_pairs(folded, before, max_pairs=None):
+def penetrating_pairs(folded, before, max_pairs=None, stationary_candidates=None):
     """Intersecting element pairs of `folded` that involve fabric the fold moved (the
-    stationary part was free of intersections before)."""
+    stationary part was free of intersections before).
+
+    stationary_candidates: elements of `folded` that did not move but may meet moved ones;
+    by default all whose box meets the moved fabric's box.  (A fold lands its flats above
+    everything in its footprint, so only fabric next to the fold line can be met.)"""
     from .intersect import self_intersections
     n_old = before.n_nodes
     moved = np.ones(folded.n_nodes, dtype=bool)
@@ -237,8 +243,10 @@ def penetrating_pairs(folded, before, max_pairs=None):
     corners = folded.positions[safe]
     lo = np.where(valid[..., None], corners, np.inf).min(axis=1)
     hi = np.where(valid[..., None], corners, -np.inf).max(axis=1)
-    box_lo, box_hi = lo[moved_el].min(axis=0), hi[moved_el].max(axis=0)
-    near = moved_el | np.all((hi >= box_lo) & (lo <= box_hi), axis=1)
+    if stationary_candidates is None:
+        box_lo, box_hi = lo[moved_el].min(axis=0), hi[moved_el].max(axis=0)
+        stationary_candidates = np.all((hi >= box_lo) & (lo <= box_hi), axis=1)
+    near = moved_el | stationary_candidates
     index = np.flatnonzero(near)
     sub_el = el[near]
     used = np.zeros(folded.n_nodes, dtype=bool)
@@ -250,6 +258,15 @@ def penetrating_pairs(folded, before, max_pairs=None):
                       folded.part[near], folded.kind[near])
     pairs = index[self_intersections(sub, max_pairs=max_pairs)].reshape(-1, 2)
     return pairs[moved_el[pairs[:, 0]] | moved_el[pairs[:, 1]]]
+
+
+def _near_line(folded, spec, before):
+    """Elements within two element sizes of the fold line, on its stationary side."""
+    p, _, nvec, s = _frame(spec)
+    t = s * ((folded.positions - p) @ nvec)
+    el = folded.elements
+    reach = np.where(el >= 0, t[np.maximum(el, 0)], -np.inf).max(axis=1)
+    return reach > -2.0 * _edge_scale(before)
 
 
 def _fold_with(mesh, spec, connector_pull, roll=True):
