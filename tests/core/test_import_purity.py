@@ -11,6 +11,8 @@ def test_core_and_io_import_without_freecad_or_qt():
             "import freecad.airbagfold.core.geometry, freecad.airbagfold.core.quality\n"
             "import freecad.airbagfold.core.bag_assembly, freecad.airbagfold.core.report\n"
             "import freecad.airbagfold.io.lsdyna, freecad.airbagfold.plan\n"
+            "import freecad.airbagfold.core.fold, freecad.airbagfold.core.cut\n"
+            "import freecad.airbagfold.core.rolling, freecad.airbagfold.core.intersect\n"
             "bad = [m for m in sys.modules if m.split('.')[0] in "
             "('FreeCAD', 'FreeCADGui', 'Part', 'Fem', 'PySide', 'PySide2', 'PyQt5')]\n"
             "print(bad); sys.exit(1 if bad else 0)\n")
