@@ -259,7 +259,7 @@ def jittered_grid(nx, ny, seed):
     return pos, el
 
 
-@settings(max_examples=60, deadline=None, database=None)     # no .hypothesis/ in the repo
+@settings(max_examples=60, deadline=None, database=None, derandomize=True)     # no .hypothesis/ in the repo
 @given(nx=st.integers(1, 12), ny=st.integers(1, 12), seed=st.integers(0, 2 ** 16),
        lines=st.lists(st.tuples(st.floats(0, np.pi), st.floats(-0.6, 0.6)),
                       min_size=1, max_size=4),
@@ -281,7 +281,7 @@ def test_random_oblique_lines_keep_area_and_topology(nx, ny, seed, lines, snap, 
     assert n_loops == 1 and length == pytest.approx(perimeter(mesh)[1], rel=1e-12)
 
 
-@settings(max_examples=25, deadline=None, database=None)
+@settings(max_examples=25, deadline=None, database=None, derandomize=True)
 @given(seed=st.integers(0, 2 ** 16),
        lines=st.lists(st.tuples(st.floats(0, np.pi), st.floats(-40.0, 40.0)),
                       min_size=1, max_size=3))

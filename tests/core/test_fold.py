@@ -141,7 +141,7 @@ def test_refusals(bag, spec, message):
         fold(bag, spec)
 
 
-@settings(max_examples=15, deadline=None, database=None)
+@settings(max_examples=15, deadline=None, database=None, derandomize=True)
 @given(angle=st.floats(0.0, np.pi), offset=st.floats(-60.0, 60.0),
        side=st.sampled_from(["left", "right"]),
        sense=st.sampled_from(["clockwise", "anticlockwise"]))
@@ -180,3 +180,27 @@ def test_sixteen_layer_roll_is_valid(sixteen_layers):
 def test_sixteen_layer_roll_keeps_area(sixteen_layers):
     flat, mesh = sixteen_layers
     assert abs(area(mesh) / area(flat) - 1) < 2e-4
+
+
+@settings(max_examples=8, deadline=None, database=None, derandomize=True)
+@given(lines=st.lists(st.tuples(st.floats(0.0, np.pi), st.floats(-50.0, 50.0),
+                                st.sampled_from(["left", "right"]),
+                                st.sampled_from(["clockwise", "anticlockwise"])),
+                      min_size=2, max_size=2))
+def test_two_random_folds_are_valid_or_refused(bag, lines):
+    """Whatever two lines: a valid folded mesh, or a clear refusal; never a broken mesh."""
+    mesh = bag
+    try:
+        for angle, offset, side, sense in lines:
+            d = (np.cos(angle), np.sin(angle))
+            mesh = fold(mesh, FoldSpec((-d[1] * offset, d[0] * offset), d, 4.0, side, sense))
+    except AirbagFoldError as exc:
+        assert any(word in str(exc) for word in ("penetrate", "misses", "nothing to move",
+                                                  "too small"))
+        return
+    assert_valid(mesh, bag)
+    flat = edge_strain(mesh)["flat"]["max_percent"]
+    assert flat is None or flat < 1e-6           # None: no fabric left lying as it was
+    # no gross loss; the 0.02 % target is not met on general second folds (issue 3 note:
+    # e.g. two lines 7 degrees apart through the centre lose about 1.1 %)
+    assert abs(area(mesh) / area(bag) - 1) < 0.05
