@@ -222,15 +222,7 @@ def cut_region(mesh, fields, region, snap=0.2, carry=(), snap_limit=None):
     (a fold's bend rows).  Returns what cut_mesh returns, for the whole mesh."""
     region = np.asarray(region, dtype=bool)
     el = mesh.elements
-    sub_el = el[region]
-    used = np.zeros(mesh.n_nodes, dtype=bool)
-    used[sub_el[sub_el >= 0]] = True
-    local_of = -np.ones(mesh.n_nodes, dtype=np.int64)
-    nodes = np.flatnonzero(used)
-    local_of[nodes] = np.arange(len(nodes))
-    sub = LayeredMesh(mesh.positions[nodes], mesh.reference[nodes],
-                      np.where(sub_el >= 0, local_of[np.maximum(sub_el, 0)], -1),
-                      mesh.part[region], mesh.kind[region])
+    sub, nodes = mesh.submesh(region)
     values = [np.asarray(v, dtype=np.float64) for v in list(fields) + list(carry)]
     cut, info = cut_mesh(sub, [v[nodes] for v in values[:len(fields)]], snap=snap,
                          carry=[v[nodes] for v in values[len(fields):]], snap_limit=snap_limit)

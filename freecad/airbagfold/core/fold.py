@@ -248,14 +248,7 @@ def penetrating_pairs(folded, before, max_pairs=None, stationary_candidates=None
         stationary_candidates = np.all((hi >= box_lo) & (lo <= box_hi), axis=1)
     near = moved_el | stationary_candidates
     index = np.flatnonzero(near)
-    sub_el = el[near]
-    used = np.zeros(folded.n_nodes, dtype=bool)
-    used[sub_el[sub_el >= 0]] = True
-    local = -np.ones(folded.n_nodes, dtype=np.int64)
-    local[used] = np.arange(np.count_nonzero(used))
-    sub = LayeredMesh(folded.positions[used], folded.reference[used],
-                      np.where(sub_el >= 0, local[np.maximum(sub_el, 0)], -1),
-                      folded.part[near], folded.kind[near])
+    sub, _ = folded.submesh(near)
     pairs = index[self_intersections(sub, max_pairs=max_pairs)].reshape(-1, 2)
     return pairs[moved_el[pairs[:, 0]] | moved_el[pairs[:, 1]]]
 

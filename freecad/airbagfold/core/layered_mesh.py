@@ -69,6 +69,19 @@ class LayeredMesh:
     def is_triangle(self):
         return self.elements[:, 3] < 0
 
+    def submesh(self, element_mask):
+        """The masked elements as a mesh of their own, and the global index of its nodes."""
+        el = self.elements[element_mask]
+        used = np.zeros(self.n_nodes, dtype=bool)
+        used[el[el >= 0]] = True
+        nodes = np.flatnonzero(used)
+        local = -np.ones(self.n_nodes, dtype=np.int64)
+        local[nodes] = np.arange(len(nodes))
+        sub = LayeredMesh(self.positions[nodes], self.reference[nodes],
+                          np.where(el >= 0, local[np.maximum(el, 0)], -1),
+                          self.part[element_mask], self.kind[element_mask])
+        return sub, nodes
+
     def copy(self):
         return LayeredMesh(self.positions.copy(), self.reference.copy(), self.elements.copy(),
                            self.part.copy(), self.kind.copy())
