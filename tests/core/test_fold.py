@@ -175,11 +175,24 @@ def test_sixteen_layer_roll_is_valid(sixteen_layers):
     assert edge_strain(mesh)["flat"]["max_percent"] < 1e-6
 
 
-@pytest.mark.xfail(strict=True, reason="earlier bends parallel to the fold line do not roll "
-                   "yet: a roll to 16 layers changes the area by about 1.3 % (issue 3 note)")
+@pytest.mark.xfail(strict=True, reason="with width 4 mm the roll's segments are short for "
+                   "its 31 mm thick stack: the area changes by about 0.23 % (issue 3 note)")
 def test_sixteen_layer_roll_keeps_area(sixteen_layers):
     flat, mesh = sixteen_layers
     assert abs(area(mesh) / area(flat) - 1) < 2e-4
+
+
+def test_tight_sixteen_layer_roll_rolls_its_bends_and_keeps_area():
+    """A roll with width 1 mm: each fold rolls the earlier bends through its flat."""
+    pos, el = two_panels(60, 20, 600.0, 200.0, GAP)
+    flat = assemble_bag(pos, el, gap=GAP, size=10.0)
+    mesh = flat
+    for x in (150.0, 75.0, 37.5):
+        mesh = fold(mesh, FoldSpec((x, 0.0), (0.0, 1.0), 1.0, "right", "clockwise"))
+    assert_valid(mesh, flat)
+    assert layer_count(mesh) == 16
+    assert abs(area(mesh) / area(flat) - 1) < 2e-4
+    assert edge_strain(mesh)["transient"]["p99_percent"] < 15.0   # held bends: about 31 %
 
 
 @settings(max_examples=8, deadline=None, database=None, derandomize=True)

@@ -305,8 +305,15 @@ def _fold_with(mesh, spec, connector_pull, roll=True):
     bends = []
     margin = 1.5 * h
     if roll:
-        bends = [b for b in find_rolling_bends(mesh, t, v, 0.0, tol)
-                 if _rolls_on_the_flat(b, z_c, spec.over, chord_factor, margin)]
+        found = find_rolling_bends(mesh, t, v, 0.0, tol)
+        # concentric bends (the layers of one earlier fold) roll together or not at all
+        groups = {}
+        for b in found:
+            key = (round(b.t_end / (1e3 * tol)), b.bulge, round(b.z_mid / (1e3 * tol)))
+            groups.setdefault(key, []).append(b)
+        bends = [b for group in groups.values()
+                 if all(_rolls_on_the_flat(b, z_c, spec.over, chord_factor, 0.5 * h)
+                        for b in group) for b in group]
         if not bends:
             return None, 0                # nothing rolls: holding is the same fold
     rolling_el = np.zeros(mesh.n_elements, dtype=bool)
@@ -378,7 +385,7 @@ def _fold_with(mesh, spec, connector_pull, roll=True):
     rolled = np.zeros(cut.n_nodes, dtype=bool)
     for bend in bends:
         # a rolling bend's fabric runs along its path by sigma, then mirrors with rho_mid
-        zone = zone_nodes(bend, t, v, z, margin, tol) & moving
+        zone = zone_nodes(bend, t, v, z, margin, tol) & moving & (phase >= 1.0)
         target = bend.path_parameter(t[zone], z[zone]) + bend.sigma(v[zone])
         tp, zp = bend.path_point(target)
         new_t[zone] = np.pi * bend.rho_mid(v[zone]) - tp
