@@ -93,9 +93,9 @@ def test_bend_is_chord_isometric_and_flats_rigid(bag):
     assert np.abs(l / r - 1).max() < 0.01
 
 
-@pytest.mark.xfail(strict=True, reason="an earlier bend parallel to the fold line is carried "
-                   "with rho tied across it instead of rolling: short zigzag segments strain "
-                   "and lose area (issue 3 note)")
+@pytest.mark.xfail(strict=True, reason="zigzag segments of 40 mm with a 4 mm width: the "
+                   "earlier bends sit too close to the new ones to roll; about 0.05 % area "
+                   "change (issue 3 note)")
 def test_chained_folds_zigzag_keep_area(bag):
     mesh = bag
     for k, x in enumerate((80.0, 40.0, 0.0)):
