@@ -118,7 +118,7 @@ def test_oblique_then_crossing_folds(bag):
 
 
 @pytest.mark.xfail(strict=True, reason="crossing an earlier bend (a doubly curved transient "
-                   "patch) still changes the area by about 0.06 % on this small bag")
+                   "patch) still changes the area by about 0.04 % on this small bag")
 def test_oblique_then_crossing_folds_meet_the_area_target(bag):
     mesh = oblique_then_crossing(bag)
     assert abs(area(mesh) / area(bag) - 1) < 2e-4
