@@ -149,7 +149,8 @@ def layered_mesh(obj):
     return LayeredMeshStore.load(obj)
 
 
-def _error_of(obj):
+def error_of(obj):
+    """The object's error message if it is in FreeCAD's error state, else None."""
     state = getattr(obj, "State", [])
     if "Invalid" in state or "Error" in state:
         return obj.getStatusString() if hasattr(obj, "getStatusString") else "invalid"
@@ -159,12 +160,12 @@ def _error_of(obj):
 def check(obj):
     """Raise AirbagFoldError with the reason if the object, or anything it is built from,
     is in error, or if it has no mesh."""
-    message = _error_of(obj)
+    message = error_of(obj)
     if message:
         raise AirbagFoldError(message if message.startswith(obj.Label) else
                               f"{obj.Label}: {message}")
     for upstream in obj.OutListRecursive:
-        message = _error_of(upstream)
+        message = error_of(upstream)
         if message:
             raise AirbagFoldError(f"{obj.Label} is out of date: {upstream.Label} failed: "
                                   f"{message}")

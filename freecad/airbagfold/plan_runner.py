@@ -35,9 +35,9 @@ def _outline(spec, doc, name):
 
 def _first_error(doc):
     for obj in doc.Objects:
-        if "Invalid" in obj.State or "Error" in obj.State:
-            status = obj.getStatusString() if hasattr(obj, "getStatusString") else "invalid"
-            return f"{obj.Label}: {status}"
+        message = api.error_of(obj)
+        if message:
+            return message if message.startswith(obj.Label) else f"{obj.Label}: {message}"
     return None
 
 

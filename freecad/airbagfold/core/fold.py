@@ -38,7 +38,8 @@ from scipy.sparse.linalg import spsolve
 from .cut import cut_region
 from .rolling import corner_vertices, find_rolling_bends, zone_nodes
 from .errors import AirbagFoldError
-from .geometry import element_areas
+from .geometry import element_areas, element_side_lengths
+from .report import edge_strain
 from .layered_mesh import KIND_BEND, KIND_FLAT, KIND_RIM, KIND_TRANSIENT, LayeredMesh
 from .topology import directed_edges
 
@@ -196,15 +197,16 @@ def fold(mesh, spec, check_penetration=True):
     step, and a fold that still penetrates is refused.
     """
     spec.validate()
+    h = _edge_scale(mesh)
     attempts = [(True, CONNECTOR_PULLS[0])] + [(False, pull) for pull in CONNECTOR_PULLS]
     good = []
     for roll, connector_pull in attempts:
-        out, rolled = _fold_with(mesh, spec, connector_pull, roll)
+        out, rolled = _fold_with(mesh, spec, connector_pull, roll, h)
         if out is None:
             continue                      # nothing to roll: the same as holding
         if check_penetration and len(penetrating_pairs(out, mesh, max_pairs=1,
                                                         stationary_candidates=_near_line(
-                                                            out, spec, mesh))):
+                                                            out, spec, h))):
             continue                      # one intersecting pair is enough to reject
         good.append(out)
         if not roll:
@@ -215,7 +217,7 @@ def fold(mesh, spec, check_penetration=True):
         # rolling or holding the earlier bends: whichever keeps the area best, and at equal
         # area (within 0.002 %) the one that strains the fabric least
         return min(good, key=_quality_key)
-    pairs = penetrating_pairs(out, mesh, stationary_candidates=_near_line(out, spec, mesh))
+    pairs = penetrating_pairs(out, mesh, stationary_candidates=_near_line(out, spec, h))
     where = out.positions[out.elements[pairs[0, 0], :3]].mean(axis=0)
     raise AirbagFoldError(
         f"the fold would make the fabric penetrate itself ({len(pairs)} element pairs "
@@ -253,16 +255,16 @@ def penetrating_pairs(folded, before, max_pairs=None, stationary_candidates=None
     return pairs[moved_el[pairs[:, 0]] | moved_el[pairs[:, 1]]]
 
 
-def _near_line(folded, spec, before):
+def _near_line(folded, spec, h):
     """Elements within two element sizes of the fold line, on its stationary side."""
     p, _, nvec, s = _frame(spec)
     t = s * ((folded.positions - p) @ nvec)
     el = folded.elements
     reach = np.where(el >= 0, t[np.maximum(el, 0)], -np.inf).max(axis=1)
-    return reach > -2.0 * _edge_scale(before)
+    return reach > -2.0 * h
 
 
-def _fold_with(mesh, spec, connector_pull, roll=True):
+def _fold_with(mesh, spec, connector_pull, roll, h):
     """One attempt at the fold with the given hold of the connectors (see solve_rho), and
     with earlier bends parallel to the line rolling (see rolling.py) or held.  Returns the
     folded mesh and the number of bends that rolled."""
@@ -298,7 +300,6 @@ def _fold_with(mesh, spec, connector_pull, roll=True):
             f"the part beyond the fold line is only {reach:.3g} mm wide, less than the "
             f"{np.pi * innermost:.3g} mm the bend needs: too small to fold with width "
             f"{spec.width:g} mm")
-    h = _edge_scale(mesh)
     bend_zone = moving & (t <= np.pi * radius_eff + h)
     v = (x - p) @ d
     tol = 1e-6 * scale
@@ -433,20 +434,14 @@ def _fold_with(mesh, spec, connector_pull, roll=True):
     # and moved flat fabric that is strained at all is a transient patch
     flat_moved = np.flatnonzero((kind == KIND_FLAT) & el_moving)
     if len(flat_moved):
-        e = el[flat_moved]
-        nxt = np.roll(e, -1, axis=1)
-        tri = e[:, 3] < 0
-        nxt[tri, 2] = e[tri, 0]
-        e, nxt = np.where(e < 0, e[:, :1], e), np.where(nxt < 0, e[:, :1], nxt)
-        now = np.linalg.norm(positions[e] - positions[nxt], axis=2)
-        ref = np.linalg.norm(cut.reference[e] - cut.reference[nxt], axis=2)
+        now = element_side_lengths(positions, el[flat_moved])
+        ref = element_side_lengths(cut.reference, el[flat_moved])
         strained = (np.abs(now - ref) > FLAT_STRAIN * np.maximum(ref, 1e-300)).any(axis=1)
         kind[flat_moved[strained]] = KIND_TRANSIENT
     return LayeredMesh(positions, cut.reference, cut.elements, cut.part, kind), len(bends)
 
 
 def _quality_key(mesh):
-    from .report import edge_strain
     area = element_areas(mesh.positions, mesh.elements).sum()
     change = abs(area / element_areas(mesh.reference, mesh.elements).sum() - 1.0)
     strain = edge_strain(mesh)["transient"]["p99_percent"] or 0.0
