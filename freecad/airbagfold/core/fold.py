@@ -41,7 +41,7 @@ from .errors import AirbagFoldError
 from .geometry import element_areas, element_side_lengths
 from .report import edge_strain
 from .layered_mesh import KIND_BEND, KIND_FLAT, KIND_RIM, KIND_TRANSIENT, LayeredMesh
-from .topology import directed_edges
+from .topology import edge_incidence
 
 SIDES = ("left", "right")
 SENSES = ("anticlockwise", "clockwise")
@@ -136,14 +136,10 @@ def solve_rho(mesh, radius_eff, moving, bend_zone, connector_pull=1e2, exclude=N
         touching &= ~exclude              # rolling bends: their layers keep their own rho
     elements, kinds = el_all[touching], mesh.kind[touching]
     # each edge weighs area / length^2, like a gradient term (a sliver's short edge is stiff)
-    pairs, owner = directed_edges(elements)
-    keys = np.minimum(pairs[:, 0], pairs[:, 1]) * np.int64(n) + np.maximum(pairs[:, 0],
-                                                                            pairs[:, 1])
-    uniq, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
-    a, b = pairs[first, 0], pairs[first, 1]
+    a, b, owner, inverse = edge_incidence(elements, n)
     length = np.maximum(np.linalg.norm(mesh.positions[a] - mesh.positions[b], axis=1), 1e-300)
     area = element_areas(mesh.positions, elements)
-    weight = np.bincount(inverse, 0.5 * area[owner], len(uniq)) / length ** 2
+    weight = np.bincount(inverse, 0.5 * area[owner], len(a)) / length ** 2
     connector_el = (kinds == KIND_RIM) | (kinds == KIND_BEND)
     conn_nodes = np.zeros(n, dtype=bool)
     if connector_el.any():

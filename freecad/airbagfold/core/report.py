@@ -5,7 +5,8 @@ from .geometry import element_areas, enclosed_volume
 from .halfedge import manifold_report
 from .layered_mesh import KIND_FLAT, KIND_NAMES, KIND_TRANSIENT, PART_NAMES
 from .quality import quality_summary
-from .topology import directed_edges, duplicate_node_pairs, edge_use_report, inconsistent_edge_count
+from .topology import (duplicate_node_pairs, edge_incidence, edge_use_report,
+                       inconsistent_edge_count)
 
 
 def layer_count(mesh, tolerance=1e-6):
@@ -22,13 +23,9 @@ def layer_count(mesh, tolerance=1e-6):
 def edge_strain(mesh):
     """|l - l_ref| / l_ref of every edge, grouped by the kinds of the elements sharing it: an
     edge counts as flat only when all its elements are flat, else under its connector kind."""
-    pairs, owner = directed_edges(mesh.elements)
-    n = np.int64(mesh.n_nodes)
-    keys = np.minimum(pairs[:, 0], pairs[:, 1]) * n + np.maximum(pairs[:, 0], pairs[:, 1])
-    uniq, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
-    kind = np.zeros(len(uniq), dtype=np.int8)
+    a, b, owner, inverse = edge_incidence(mesh.elements, mesh.n_nodes)
+    kind = np.zeros(len(a), dtype=np.int8)
     np.maximum.at(kind, inverse, mesh.kind[owner])
-    a, b = pairs[first, 0], pairs[first, 1]
     length = np.linalg.norm(mesh.positions[a] - mesh.positions[b], axis=1)
     ref = np.linalg.norm(mesh.reference[a] - mesh.reference[b], axis=1)
     strain = np.abs(length - ref) / np.maximum(ref, 1e-300)

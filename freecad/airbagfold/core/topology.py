@@ -22,6 +22,15 @@ def _edge_keys(pairs, n_nodes):
     return lo * np.int64(n_nodes) + hi
 
 
+def edge_incidence(elements, n_nodes):
+    """Undirected edges with their half-edges: (a, b) end nodes of each unique edge, the
+    element owning each half-edge, and the unique edge each half-edge belongs to."""
+    pairs, owner = directed_edges(elements)
+    _, first, inverse = np.unique(_edge_keys(pairs, n_nodes), return_index=True,
+                                  return_inverse=True)
+    return pairs[first, 0], pairs[first, 1], owner, inverse
+
+
 def unique_edges(elements, n_nodes):
     """Undirected edges (e, 2) and the number of elements using each."""
     pairs, _ = directed_edges(elements)
