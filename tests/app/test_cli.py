@@ -90,3 +90,21 @@ def test_freecad_unit_test_registration_runs_in_freecadcmd(tmp_path):
                             capture_output=True, text=True, timeout=300, cwd=tmp_path)
     text = result.stdout + result.stderr
     assert "Ran 1 test" in text and "\nOK" in text, text[-2000:]
+
+
+def test_paper_table_prints_the_comparison_and_refuses_bad_reports(tmp_path):
+    report = {"steps": [{"label": "BagMesh", "area_mm2": 644000.0, "area_change_percent": 0.0,
+                         "layers": 2, "extent_mm": [640, 640, 0.4]},
+                        {"label": "Fold001", "area_mm2": 643900.0,
+                         "area_change_percent": -0.0155, "layers": 4,
+                         "extent_mm": [480, 640, 4.8]}]}
+    good = tmp_path / "report.json"
+    good.write_text(json.dumps(report))
+    result = run_cli(["paper-table", str(good)], tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert "Chawla et al. (paper)         0.638740      0.637995     -0.1166" in result.stdout
+    assert "Airbag Fold (this run)        0.644000      0.643900     -0.0155" in result.stdout
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"steps": ')
+    result = run_cli(["paper-table", str(bad)], tmp_path)
+    assert result.returncode == 1 and "cannot read" in result.stderr
