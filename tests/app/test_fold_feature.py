@@ -149,8 +149,6 @@ def test_unseen_plan_keeps_the_guarantees(l_oblique_deck):
     assert abs(area / ref - 1) < 0.005
 
 
-@pytest.mark.xfail(strict=True, reason="the third fold crosses the second fold's bend on an "
-                   "8-layer stack: about 0.12 % area change (issue 3 note)")
 def test_unseen_plan_meets_the_area_target(l_oblique_deck):
     _, (nodes, shells, _, reference) = l_oblique_deck
     polys = [polygon_of(conn) for _, conn in shells.values()]

@@ -93,9 +93,6 @@ def test_bend_is_chord_isometric_and_flats_rigid(bag):
     assert np.abs(l / r - 1).max() < 0.01
 
 
-@pytest.mark.xfail(strict=True, reason="zigzag segments of 40 mm with a 4 mm width: the "
-                   "earlier bends sit too close to the new ones to roll; about 0.05 % area "
-                   "change (issue 3 note)")
 def test_chained_folds_zigzag_keep_area(bag):
     mesh = bag
     for k, x in enumerate((80.0, 40.0, 0.0)):
@@ -113,15 +110,8 @@ def oblique_then_crossing(bag):
 def test_oblique_then_crossing_folds(bag):
     mesh = oblique_then_crossing(bag)
     assert_valid(mesh, bag)
-    assert abs(area(mesh) / area(bag) - 1) < 1e-3       # today's level, see the next test
-    assert edge_strain(mesh)["flat"]["max_percent"] < 1e-6
-
-
-@pytest.mark.xfail(strict=True, reason="crossing an earlier bend (a doubly curved transient "
-                   "patch) still changes the area by about 0.04 % on this small bag")
-def test_oblique_then_crossing_folds_meet_the_area_target(bag):
-    mesh = oblique_then_crossing(bag)
     assert abs(area(mesh) / area(bag) - 1) < 2e-4
+    assert edge_strain(mesh)["flat"]["max_percent"] < 1e-6
 
 
 @pytest.mark.parametrize("spec, message", [
@@ -175,8 +165,6 @@ def test_sixteen_layer_roll_is_valid(sixteen_layers):
     assert edge_strain(mesh)["flat"]["max_percent"] < 1e-6
 
 
-@pytest.mark.xfail(strict=True, reason="with width 4 mm the roll's segments are short for "
-                   "its 31 mm thick stack: the area changes by about 0.23 % (issue 3 note)")
 def test_sixteen_layer_roll_keeps_area(sixteen_layers):
     flat, mesh = sixteen_layers
     assert abs(area(mesh) / area(flat) - 1) < 2e-4

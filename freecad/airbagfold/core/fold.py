@@ -38,7 +38,7 @@ from scipy.sparse.linalg import spsolve
 from .cut import cut_region
 from .rolling import corner_vertices, find_rolling_bends, zone_nodes
 from .errors import AirbagFoldError
-from .geometry import element_areas, element_side_lengths
+from .geometry import area_gradient, element_areas, element_side_lengths
 from .report import edge_strain
 from .layered_mesh import KIND_BEND, KIND_FLAT, KIND_RIM, KIND_TRANSIENT, LayeredMesh
 from .topology import edge_incidence
@@ -54,6 +54,9 @@ CONNECTOR_STIFFNESS = 1e4       # weight of "rho equal across a connector" again
 CONNECTOR_PULLS = (1e2, 1.0, 0.1)   # hold of connectors on their own rho, tried in turn
 ACROSS_FRACTION = 0.2           # node pairs of a connector tied where R changes this much,
 ALONG_FRACTION = 0.7            # ... or t does (a connector crossing the line)
+AREA_TOLERANCE = 1e-6          # relative area change a fold leaves uncorrected
+MAX_AREA_SHIFT = 0.5           # largest area correction, in element sizes
+AREA_KEPT = 5e-5               # relative area change counted as kept
 
 
 @dataclass
@@ -115,6 +118,41 @@ def _node_areas(positions, elements, n_nodes, area):
     return np.bincount(elements[valid], share, n_nodes)
 
 
+def _rate_edges(positions, elements, kinds, radius_eff, along_t=None):
+    """The couplings of the rate field over `elements`: node pairs (a, b) and weights.
+
+    Every edge weighs area / length^2, like a gradient term (a sliver's short edge is
+    stiff); across connectors (rim strip, earlier bends) node pairs are tied much stiffer.
+    Returns a, b, weight, the connector nodes (mask) and the element areas."""
+    n = len(positions)
+    a, b, owner, inverse = edge_incidence(elements, n)
+    length = np.maximum(np.linalg.norm(positions[a] - positions[b], axis=1), 1e-300)
+    area = element_areas(positions, elements)
+    weight = np.bincount(inverse, 0.5 * area[owner], len(a)) / length ** 2
+    connector_el = (kinds == KIND_RIM) | (kinds == KIND_BEND)
+    conn_nodes = np.zeros(n, dtype=bool)
+    if connector_el.any():
+        # across a connector: any two nodes of one connector element between which the
+        # height changes steeply (sides and diagonals, so that slivers tie up too)
+        ce = elements[connector_el]
+        conn_nodes[ce[ce >= 0]] = True
+        i, j = np.triu_indices(4, 1)
+        pa, pb = ce[:, i].ravel(), ce[:, j].ravel()
+        ok = (pa >= 0) & (pb >= 0)
+        pa, pb = pa[ok], pb[ok]
+        dist = np.linalg.norm(positions[pa] - positions[pb], axis=1)
+        steep = np.abs(radius_eff[pa] - radius_eff[pb]) > ACROSS_FRACTION * dist
+        # and along t: a connector running across the fold line must not change its rate
+        # from node to node, or its nodes would overtake each other on the folded flat
+        if along_t is not None:
+            steep |= np.abs(along_t[pa] - along_t[pb]) > ALONG_FRACTION * dist
+        pa, pb, dist = pa[steep], pb[steep], dist[steep]
+        tie = CONNECTOR_STIFFNESS * np.median(weight) * np.ones(len(pa))
+        a, b, weight = (np.concatenate([a, pa]), np.concatenate([b, pb]),
+                        np.concatenate([weight, tie]))
+    return a, b, weight, conn_nodes, area
+
+
 def solve_rho(mesh, radius_eff, moving, bend_zone, connector_pull=1e2, exclude=None,
               along_t=None):
     """The rate field rho (mm) on every node (see the module doc).
@@ -134,33 +172,9 @@ def solve_rho(mesh, radius_eff, moving, bend_zone, connector_pull=1e2, exclude=N
     touching = (moving[np.maximum(el_all, 0)] & (el_all >= 0)).any(axis=1)
     if exclude is not None:
         touching &= ~exclude              # rolling bends: their layers keep their own rho
-    elements, kinds = el_all[touching], mesh.kind[touching]
-    # each edge weighs area / length^2, like a gradient term (a sliver's short edge is stiff)
-    a, b, owner, inverse = edge_incidence(elements, n)
-    length = np.maximum(np.linalg.norm(mesh.positions[a] - mesh.positions[b], axis=1), 1e-300)
-    area = element_areas(mesh.positions, elements)
-    weight = np.bincount(inverse, 0.5 * area[owner], len(a)) / length ** 2
-    connector_el = (kinds == KIND_RIM) | (kinds == KIND_BEND)
-    conn_nodes = np.zeros(n, dtype=bool)
-    if connector_el.any():
-        # across a connector: any two nodes of one connector element between which the
-        # height changes steeply (sides and diagonals, so that slivers tie up too)
-        ce = elements[connector_el]
-        conn_nodes[ce[ce >= 0]] = True
-        i, j = np.triu_indices(4, 1)
-        pa, pb = ce[:, i].ravel(), ce[:, j].ravel()
-        ok = (pa >= 0) & (pb >= 0)
-        pa, pb = pa[ok], pb[ok]
-        dist = np.linalg.norm(mesh.positions[pa] - mesh.positions[pb], axis=1)
-        steep = np.abs(radius_eff[pa] - radius_eff[pb]) > ACROSS_FRACTION * dist
-        # and along t: a connector running across the fold line must not change its rate
-        # from node to node, or its nodes would overtake each other on the folded flat
-        if along_t is not None:
-            steep |= np.abs(along_t[pa] - along_t[pb]) > ALONG_FRACTION * dist
-        pa, pb, dist = pa[steep], pb[steep], dist[steep]
-        tie = CONNECTOR_STIFFNESS * np.median(weight) * np.ones(len(pa))
-        a, b, weight = (np.concatenate([a, pa]), np.concatenate([b, pb]),
-                        np.concatenate([weight, tie]))
+    elements = el_all[touching]
+    a, b, weight, conn_nodes, area = _rate_edges(mesh.positions, elements, mesh.kind[touching],
+                                                 radius_eff, along_t)
     keep = moving[a] & moving[b]
     a, b, weight = a[keep], b[keep], weight[keep]
     index = -np.ones(n, dtype=np.int64)
@@ -210,9 +224,7 @@ def fold(mesh, spec, check_penetration=True):
     if len(good) == 1:
         return good[0]
     if good:
-        # rolling or holding the earlier bends: whichever keeps the area best, and at equal
-        # area (within 0.002 %) the one that strains the fabric least
-        return min(good, key=_quality_key)
+        return _best(good)                # rolling or holding the earlier bends
     pairs = penetrating_pairs(out, mesh, stationary_candidates=_near_line(out, spec, h))
     where = out.positions[out.elements[pairs[0, 0], :3]].mean(axis=0)
     raise AirbagFoldError(
@@ -260,7 +272,7 @@ def _near_line(folded, spec, h):
     return reach > -2.0 * h
 
 
-def _fold_with(mesh, spec, connector_pull, roll, h):
+def _fold_with(mesh, spec, connector_pull, roll, h, relax_rings=0, keep_area=True):
     """One attempt at the fold with the given hold of the connectors (see solve_rho), and
     with earlier bends parallel to the line rolling (see rolling.py) or held.  Returns the
     folded mesh and the number of bends that rolled."""
@@ -394,6 +406,13 @@ def _fold_with(mesh, spec, connector_pull, roll, h):
     positions[:, 2] = new_z
     positions[~moving] = x[~moving]
 
+    if relax_rings:
+        positions = _relax_patches(cut, positions, x, t, v, z, radius, rho, phase, moving,
+                                   rolled, n_rows, spec.over, s, nvec, d, relax_rings, h)
+
+    if keep_area:
+        positions, rho = _keep_area(cut, positions, x, t, rho, phase, moving, rolled, s, nvec,
+                                    radius, h)
     # A half turn is a rotation: node order (orientation) stays.  Kinds: elements in the
     # bend become bend connectors; moving panel fabric whose rho is not its isometric value
     # is a transient patch (strained to carry the stagger between layers).
@@ -437,11 +456,18 @@ def _fold_with(mesh, spec, connector_pull, roll, h):
     return LayeredMesh(positions, cut.reference, cut.elements, cut.part, kind), len(bends)
 
 
-def _quality_key(mesh):
+def _area_change(mesh):
     area = element_areas(mesh.positions, mesh.elements).sum()
-    change = abs(area / element_areas(mesh.reference, mesh.elements).sum() - 1.0)
-    strain = edge_strain(mesh)["transient"]["p99_percent"] or 0.0
-    return (round(change / 2e-5), strain)
+    return abs(area / element_areas(mesh.reference, mesh.elements).sum() - 1.0)
+
+
+def _best(candidates):
+    """Of folds that do not penetrate: the one that strains the fabric least among those
+    that keep the area (within AREA_KEPT), else the one that keeps the area best."""
+    kept = [c for c in candidates if _area_change(c) <= AREA_KEPT]
+    if kept:
+        return min(kept, key=lambda c: edge_strain(c)["transient"]["p99_percent"] or 0.0)
+    return min(candidates, key=_area_change)
 
 
 def _rolls_on_the_flat(bend, z_c, over, chord_factor, margin):
@@ -460,3 +486,109 @@ def _edge_scale(mesh):
     if mesh.n_elements == 0:
         return 0.0
     return float(np.sqrt(np.median(element_areas(mesh.positions, mesh.elements))))
+
+
+def _relax_patches(cut, positions, x, t, v, z, radius, rho, phase, moving, rolled, n_rows,
+                   over, s, nvec, d, rings, max_shift):
+    """Relax the strained fabric the fold moved on its layers' surfaces (see relax.py)."""
+    from .relax import relax
+    el = cut.elements
+    safe = np.maximum(el, 0)
+    valid = el >= 0
+    now = element_side_lengths(positions, el)
+    ref = element_side_lengths(cut.reference, el)
+    strained = (np.abs(now - ref) > FLAT_STRAIN * np.maximum(ref, 1e-300)).any(axis=1)
+    mobile = moving & ~rolled
+    free = np.zeros(cut.n_nodes, dtype=bool)
+    free[el[strained][valid[strained]]] = True
+    free &= mobile
+    for _ in range(rings):
+        grow = (free[safe] & valid).any(axis=1)
+        free[el[grow][valid[grow]]] = True
+        free &= mobile
+    chord = 2.0 * radius * np.sin(np.pi / (2 * n_rows))
+    in_bend = moving & (phase < 1.0)
+    k = np.clip(np.floor(phase * n_rows + 1e-9), 0, n_rows - 1)
+    frac = np.clip(phase * n_rows - k, 0.0, 1.0)
+    arc = np.where(in_bend, (k + frac) * chord,
+                   np.where(moving, n_rows * chord + (t - np.pi * rho), t))
+    lower = np.where(in_bend, k * chord, n_rows * chord)
+    upper = np.where(in_bend, (k + 1) * chord, np.inf)
+    on_line = np.where(in_bend, (frac < 1e-7) | (frac > 1 - 1e-7),
+                       np.abs(phase - 1.0) < 1e-7)
+    lower = np.where(on_line, arc, lower)
+    upper = np.where(on_line, arc, upper)
+    a0 = k * np.pi / n_rows
+    a1 = (k + 1) * np.pi / n_rows
+    du = (np.sin(a1) - np.sin(a0)) * radius / np.maximum(chord, 1e-300)
+    dw = (np.cos(a0) - np.cos(a1)) * radius / np.maximum(chord, 1e-300)
+    zdir = 1.0 if over else -1.0
+    tangent = np.where(in_bend[:, None],
+                       (s * du)[:, None] * nvec + (zdir * dw)[:, None] * np.array([0, 0, 1.0]),
+                       -s * nvec[None, :])
+    # level elements: all nodes at one height before the fold; orientation in (t, v)
+    heights = np.where(valid, z[safe], z[safe[:, :1]])
+    level = (np.ptp(heights, axis=1) < 1e-9 * max(1.0, float(np.ptp(x)))) & \
+        (cut.kind != KIND_RIM)
+    p0, p1, p2 = safe[:, 0], safe[:, 1], safe[:, 2]
+    orient = (t[p1] - t[p0]) * (v[p2] - v[p0]) - (t[p2] - t[p0]) * (v[p1] - v[p0])
+    sign = np.where(orient >= 0, 1.0, -1.0)
+    # earlier bends keep their shape: their nested layers would slide into each other
+    held = ~level & (cut.kind != KIND_RIM)
+    free[el[held][valid[held]]] = False
+    out, info = relax(positions, cut.reference, el, free, tangent, arc,
+                      np.stack([lower, upper], axis=1), d, level, sign, max_shift)
+    _relax_patches.last_info = info
+    return out
+
+
+def _keep_area(cut, positions, x, t, rho, phase, moving, rolled, s, nvec, radius, max_step):
+    """Give the folded flats back the area the fold took or added.
+
+    On the mirrored flat a node lies at -(t - pi rho) across the line, so the area of the
+    flat fabric is linear in rho there (each triangle's area is).  The correction of rho
+    that restores the total area with the least shear is the one that minimises the rate
+    field's own energy (the same couplings as solve_rho, connectors tied stiff) under that
+    one linear constraint: delta = lambda K^-1 g, g = dA / drho.  Only nodes beyond the last
+    bend line move, so the cut stays conforming; the correction concentrates where the
+    defect comes from, at the fibres' ends (rim, connectors)."""
+    el = cut.elements
+    reference_area = float(element_areas(cut.reference, el).sum())
+    defect = float(element_areas(positions, el).sum()) - reference_area
+    if abs(defect) <= AREA_TOLERANCE * reference_area:
+        return positions, rho
+    free = moving & ~rolled & (phase > 1.0 + 1e-9)
+    if not free.any():
+        return positions, rho
+    safe = np.maximum(el, 0)
+    touching = (free[safe] & (el >= 0)).any(axis=1)
+    sub = el[touching]
+    g = np.pi * s * (area_gradient(positions, sub) @ nvec)        # dA / drho per node
+    a, b, weight, _, _ = _rate_edges(x, sub, cut.kind[touching], radius, t)
+    keep = free[a] | free[b]
+    a, b, weight = a[keep], b[keep], weight[keep]
+    index = -np.ones(cut.n_nodes, dtype=np.int64)
+    m = int(np.count_nonzero(free))
+    index[free] = np.arange(m)
+    ia, ib = index[a], index[b]
+    # a pair with one fixed end pins the free one (delta = 0 beyond the free region)
+    diag = np.bincount(ia[ia >= 0], weight[ia >= 0], m) + np.bincount(ib[ib >= 0],
+                                                                     weight[ib >= 0], m)
+    diag += 1e-9 * (1.0 + diag.max(initial=0.0))
+    both = (ia >= 0) & (ib >= 0)
+    matrix = sp.csr_matrix((np.concatenate([diag, -weight[both], -weight[both]]),
+                            (np.concatenate([np.arange(m), ia[both], ib[both]]),
+                             np.concatenate([np.arange(m), ib[both], ia[both]]))),
+                           shape=(m, m))
+    response = spsolve(matrix.tocsc(), g[free])
+    gain = float(g[free] @ response)
+    if not gain > 0:
+        return positions, rho
+    shift = (-defect / gain) * response
+    if np.pi * float(np.abs(shift).max()) > MAX_AREA_SHIFT * max_step:
+        return positions, rho             # too far for a correction: leave the defect seen
+    positions = positions.copy()
+    positions[free] += (np.pi * s * shift)[:, None] * nvec
+    rho = rho.copy()
+    rho[free] += shift
+    return positions, rho

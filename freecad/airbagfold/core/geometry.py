@@ -28,6 +28,25 @@ def element_areas(positions, elements):
     return first + np.where(tri, 0.0, second)
 
 
+def area_gradient(positions, elements):
+    """Gradient of the total area (as element_areas measures it: a quad as the two
+    triangles of its diagonal 0-2) with respect to every node's position, (n, 3)."""
+    tri = elements[:, 3] < 0
+    corners = np.concatenate([elements[:, :3], elements[~tri][:, [0, 2, 3]]])
+    a, b, c = (positions[corners[:, k]] for k in range(3))
+    u, w = b - a, c - a
+    cross = np.cross(u, w)
+    unit = cross / np.maximum(np.linalg.norm(cross, axis=1), 1e-300)[:, None]
+    grad_b = 0.5 * np.cross(w, unit)
+    grad_c = 0.5 * np.cross(unit, u)
+    n = len(positions)
+    out = np.empty((n, 3))
+    for axis in range(3):
+        out[:, axis] = (np.bincount(corners[:, 1], grad_b[:, axis], n)
+                        + np.bincount(corners[:, 2], grad_c[:, axis], n)
+                        - np.bincount(corners[:, 0], grad_b[:, axis] + grad_c[:, axis], n))
+    return out
+
 def element_normals(positions, elements):
     """Unit normals (right-hand rule over the node order)."""
     v = element_vector_areas(positions, elements)

@@ -9,15 +9,15 @@ from .topology import (duplicate_node_pairs, edge_incidence, edge_use_report,
                        inconsistent_edge_count)
 
 
-def layer_count(mesh, tolerance=1e-6):
+def layer_count(mesh, tolerance=0.01):
     """Distinct heights of panel fabric lying flat (flat layers and transient patches):
-    the layer count of a folded package."""
+    the layer count of a folded package.  Heights closer than `tolerance` (mm, far below
+    any clearance) are one layer."""
     flat = mesh.elements[(mesh.kind == KIND_FLAT) | (mesh.kind == KIND_TRANSIENT)]
     if len(flat) == 0:
         return 0
-    z = mesh.positions[flat[:, 0], 2]
-    scale = max(float(np.ptp(mesh.positions[:, 2])), 1.0)
-    return int(len(np.unique(np.round(z / (tolerance * scale)))))
+    z = np.unique(mesh.positions[flat[:, 0], 2])
+    return int(1 + np.count_nonzero(np.diff(z) > tolerance))
 
 
 def edge_strain(mesh):
