@@ -7,7 +7,7 @@ from freecad.airbagfold.core import geometry, topology
 from freecad.airbagfold.core.bag_assembly import assemble_bag
 from freecad.airbagfold.core.errors import AirbagFoldError
 from freecad.airbagfold.core.fold import FoldSpec, fold
-from freecad.airbagfold.core.layered_mesh import KIND_BEND
+from freecad.airbagfold.core.layered_mesh import KIND_BEND, PART_RIM
 from freecad.airbagfold.core.report import edge_strain, layer_count
 from meshes import two_panels
 
@@ -105,6 +105,31 @@ def test_chained_folds_zigzag_keep_area(bag):
 def oblique_then_crossing(bag):
     mesh = fold(bag, FoldSpec((60.0, 0.0), (0.3, 1.0), 4.0, "right", "clockwise"))
     return fold(mesh, FoldSpec((0.0, 40.0), (1.0, -0.2), 4.0, "left", "anticlockwise"))
+
+
+def test_relaxation_lowers_the_strain_of_the_transient_patches(bag):
+    """The same two folds with and without relaxing the strained fabric on its surfaces:
+    both valid and area-keeping; relaxed, the transient patches strain less, every moved
+    node stays on its layer (heights of level fabric unchanged)."""
+    held = fold(bag, FoldSpec((60.0, 0.0), (0.3, 1.0), 4.0, "right", "clockwise"))
+    plain = fold(held, FoldSpec((0.0, 40.0), (1.0, -0.2), 4.0, "left", "anticlockwise",
+                                relax=False))
+    relaxed = fold(held, FoldSpec((0.0, 40.0), (1.0, -0.2), 4.0, "left", "anticlockwise"))
+    for mesh in (plain, relaxed):
+        assert_valid(mesh, held)
+        assert abs(area(mesh) / area(bag) - 1) < 2e-4
+    p99 = [edge_strain(m)["transient"]["p99_percent"] for m in (plain, relaxed)]
+    assert p99[1] < 0.75 * p99[0]
+    # relaxed nodes slide on their layers: level fabric keeps its heights
+    assert relaxed.n_nodes == plain.n_nodes
+    level = plain.elements[(plain.kind != KIND_BEND) & (plain.part != PART_RIM)]
+    level = level[level >= 0]
+    assert np.array_equal(relaxed.positions[level, 2], plain.positions[level, 2])
+
+
+def test_relax_must_be_a_switch(bag):
+    with pytest.raises(AirbagFoldError, match="relax must be true or false, got 'yes'"):
+        fold(bag, FoldSpec((60.0, 0.0), (0.0, 1.0), 4.0, relax="yes"))
 
 
 def test_oblique_then_crossing_folds(bag):

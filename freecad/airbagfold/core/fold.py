@@ -36,6 +36,7 @@ import scipy.sparse as sp
 from scipy.sparse.linalg import spsolve
 
 from .cut import cut_region
+from .relax import relax
 from .rolling import corner_vertices, find_rolling_bends, zone_nodes
 from .errors import AirbagFoldError
 from .geometry import area_gradient, element_areas, element_side_lengths
@@ -55,6 +56,8 @@ CONNECTOR_PULLS = (1e2, 1.0, 0.1)   # hold of connectors on their own rho, tried
 ACROSS_FRACTION = 0.2           # node pairs of a connector tied where R changes this much,
 ALONG_FRACTION = 0.7            # ... or t does (a connector crossing the line)
 AREA_TOLERANCE = 1e-6          # relative area change a fold leaves uncorrected
+RELAX_STRAIN = 0.05             # fabric strained more than this is relaxed ...
+RELAX_RINGS = 2                 # ... with this many rings of elements around it
 MAX_AREA_SHIFT = 0.5           # largest area correction, in element sizes
 AREA_KEPT = 5e-5               # relative area change counted as kept
 
@@ -68,6 +71,7 @@ class FoldSpec:
     sense: str = "clockwise"    # 'anticlockwise' (+180 deg about D) or 'clockwise'
     bend_resolution: int = DEFAULT_BEND_RESOLUTION
     clearance: float = DEFAULT_CLEARANCE
+    relax: bool = True          # relax the strained fabric on its surfaces (relax.py)
 
     def validate(self):
         p = np.asarray(self.point, dtype=float)
@@ -86,6 +90,8 @@ class FoldSpec:
                 and self.bend_resolution >= 1):
             raise AirbagFoldError(f"bend resolution must be a whole number >= 1, "
                                   f"got {self.bend_resolution!r}")
+        if not isinstance(self.relax, (bool, np.bool_)):
+            raise AirbagFoldError(f"relax must be true or false, got {self.relax!r}")
         if not self.clearance > 0:
             raise AirbagFoldError(f"clearance must be greater than 0 mm, got {self.clearance}")
         if not self.width >= self.clearance:
@@ -272,7 +278,7 @@ def _near_line(folded, spec, h):
     return reach > -2.0 * h
 
 
-def _fold_with(mesh, spec, connector_pull, roll, h, relax_rings=0, keep_area=True):
+def _fold_with(mesh, spec, connector_pull, roll, h):
     """One attempt at the fold with the given hold of the connectors (see solve_rho), and
     with earlier bends parallel to the line rolling (see rolling.py) or held.  Returns the
     folded mesh and the number of bends that rolled."""
@@ -406,13 +412,12 @@ def _fold_with(mesh, spec, connector_pull, roll, h, relax_rings=0, keep_area=Tru
     positions[:, 2] = new_z
     positions[~moving] = x[~moving]
 
-    if relax_rings:
+    if spec.relax:
         positions = _relax_patches(cut, positions, x, t, v, z, radius, rho, phase, moving,
-                                   rolled, n_rows, spec.over, s, nvec, d, relax_rings, h)
+                                   rolled, n_rows, spec.over, s, nvec, d, RELAX_RINGS, h)
 
-    if keep_area:
-        positions, rho = _keep_area(cut, positions, x, t, rho, phase, moving, rolled, s, nvec,
-                                    radius, h)
+    positions, rho = _keep_area(cut, positions, x, t, rho, phase, moving, rolled, s, nvec,
+                                radius, h)
     # A half turn is a rotation: node order (orientation) stays.  Kinds: elements in the
     # bend become bend connectors; moving panel fabric whose rho is not its isometric value
     # is a transient patch (strained to carry the stagger between layers).
@@ -491,13 +496,12 @@ def _edge_scale(mesh):
 def _relax_patches(cut, positions, x, t, v, z, radius, rho, phase, moving, rolled, n_rows,
                    over, s, nvec, d, rings, max_shift):
     """Relax the strained fabric the fold moved on its layers' surfaces (see relax.py)."""
-    from .relax import relax
     el = cut.elements
     safe = np.maximum(el, 0)
     valid = el >= 0
     now = element_side_lengths(positions, el)
     ref = element_side_lengths(cut.reference, el)
-    strained = (np.abs(now - ref) > FLAT_STRAIN * np.maximum(ref, 1e-300)).any(axis=1)
+    strained = (np.abs(now - ref) > RELAX_STRAIN * np.maximum(ref, 1e-300)).any(axis=1)
     mobile = moving & ~rolled
     free = np.zeros(cut.n_nodes, dtype=bool)
     free[el[strained][valid[strained]]] = True
@@ -506,6 +510,8 @@ def _relax_patches(cut, positions, x, t, v, z, radius, rho, phase, moving, rolle
         grow = (free[safe] & valid).any(axis=1)
         free[el[grow][valid[grow]]] = True
         free &= mobile
+    if not free.any():
+        return positions
     chord = 2.0 * radius * np.sin(np.pi / (2 * n_rows))
     in_bend = moving & (phase < 1.0)
     k = np.clip(np.floor(phase * n_rows + 1e-9), 0, n_rows - 1)
@@ -514,8 +520,10 @@ def _relax_patches(cut, positions, x, t, v, z, radius, rho, phase, moving, rolle
                    np.where(moving, n_rows * chord + (t - np.pi * rho), t))
     lower = np.where(in_bend, k * chord, n_rows * chord)
     upper = np.where(in_bend, (k + 1) * chord, np.inf)
-    on_line = np.where(in_bend, (frac < 1e-7) | (frac > 1 - 1e-7),
-                       np.abs(phase - 1.0) < 1e-7)
+    # nodes the cut took onto a bend line (within its snapping distance) keep their arc
+    near = SNAP_ROWS * 1.01
+    on_line = np.where(in_bend, (frac < near) | (frac > 1 - near),
+                       np.abs(phase - 1.0) * n_rows < near)
     lower = np.where(on_line, arc, lower)
     upper = np.where(on_line, arc, upper)
     a0 = k * np.pi / n_rows
@@ -536,9 +544,8 @@ def _relax_patches(cut, positions, x, t, v, z, radius, rho, phase, moving, rolle
     # earlier bends keep their shape: their nested layers would slide into each other
     held = ~level & (cut.kind != KIND_RIM)
     free[el[held][valid[held]]] = False
-    out, info = relax(positions, cut.reference, el, free, tangent, arc,
-                      np.stack([lower, upper], axis=1), d, level, sign, max_shift)
-    _relax_patches.last_info = info
+    out, _ = relax(positions, cut.reference, el, free, tangent, arc,
+                   np.stack([lower, upper], axis=1), d, level, sign, max_shift)
     return out
 
 
