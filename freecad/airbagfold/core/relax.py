@@ -167,14 +167,21 @@ def relax(positions, reference, elements, free, tangent, arc, arc_bounds, along,
         while damping < 1e6:
             # (N + damping D + u u^T) step = rhs, the dense area row by Sherman-Morrison
             solves += 1
-            lu = splu((normal + sp.diags(damping * (diag + 1e-12 * diag.max()))).tocsc())
+            lu = splu((normal + sp.diags(damping * (diag + 1e-12 * diag.max()))).tocsc(),
+                      permc_spec="MMD_AT_PLUS_A")   # symmetric: order for A + A^T
             y, w = lu.solve(rhs), lu.solve(area_row)
             step = y - w * (area_row @ y) / (1.0 + area_row @ w)
-            trial = np.clip(x + step, lower, upper)
-            trial_res, trial_area, _, _ = residuals(trial)
-            trial_energy = float(trial_res @ trial_res) + trial_area ** 2
+            # a factorisation costs more than a few residuals: shorten the step before
+            # raising the damping
+            for fraction in (1.0, 0.5, 0.25):
+                trial = np.clip(x + fraction * step, lower, upper)
+                trial_res, trial_area, _, _ = residuals(trial)
+                trial_energy = float(trial_res @ trial_res) + trial_area ** 2
+                if trial_energy < energy:
+                    break
             if trial_energy < energy:
-                damping = max(damping / 3.0, 1e-7)
+                if fraction == 1.0:
+                    damping = max(damping / 3.0, 1e-7)
                 break
             damping *= 4.0
         if not trial_energy < energy:
