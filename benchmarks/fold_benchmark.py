@@ -1,10 +1,12 @@
 """Benchmark: the paper's four folds on bags of about 10k, 40k and 160k elements.
 
-Run: tools/freecad-python benchmarks/fold_benchmark.py [--sizes 8.8 4.4 2.2]
+Run: tools/freecad-python benchmarks/fold_benchmark.py [--sizes 8.8 4.4 2.2] [--no-check]
+         [--no-relax] [--relax-solver lm|nlopt]
 Meshes come from real Gmsh through FreeCAD (not timed); each size then runs in its own
 process so that its peak memory is its own. Prints time per fold, total, peak memory
 (tracemalloc's peak of Python/numpy allocations during the folds, and the process's peak
-RSS) and the scaling ratio time(160k) / time(10k) / 16.
+RSS), the transient patches' edge strain after the four folds (99th percentile and
+maximum) and the scaling ratio time(160k) / time(10k) / 16.
 """
 import argparse
 import json
@@ -36,12 +38,15 @@ def mesh_bag(size, path):
     FreeCAD.closeDocument(doc.Name)
 
 
-def fold_bag(path, check):
+def fold_bag(path, check, relax, solver):
+    from freecad.airbagfold.core import relax as relaxation
     from freecad.airbagfold.core.fold import FoldSpec, fold
     from freecad.airbagfold.core.layered_mesh import LayeredMesh
+    from freecad.airbagfold.core.report import edge_strain
+    relaxation.SOLVER = solver
     flat = LayeredMesh.load(path)
     elements = flat.n_elements
-    specs = [FoldSpec(p, d, 4.0, side, sense) for p, d, side, sense in PAPER_FOLDS]
+    specs = [FoldSpec(p, d, 4.0, side, sense, relax=relax) for p, d, side, sense in PAPER_FOLDS]
     fold(flat, specs[0], check_penetration=check)          # warm-up (imports, caches)
     times, mesh = [], flat
     for spec in specs:
@@ -55,7 +60,10 @@ def fold_bag(path, check):
         traced = fold(traced, spec, check_penetration=check)
     _, peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()
+    strain = edge_strain(mesh)["transient"]
     return {"elements": elements, "elements_after": mesh.n_elements, "fold_seconds": times,
+            "transient_p99_percent": strain["p99_percent"],
+            "transient_max_percent": strain["max_percent"],
             "total_seconds": sum(times), "peak_traced_bytes": peak,
             "peak_rss_bytes": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024}
 
@@ -66,6 +74,10 @@ def main():
                         help="element sizes in mm (defaults give about 10k, 40k, 160k)")
     parser.add_argument("--no-check", action="store_true",
                         help="skip the self-intersection check after each fold")
+    parser.add_argument("--no-relax", action="store_true",
+                        help="fold without relaxing the transient patches")
+    parser.add_argument("--relax-solver", choices=("lm", "nlopt"), default="lm",
+                        help="the relaxation's solver: Levenberg-Marquardt or nlopt's L-BFGS")
     parser.add_argument("--child", nargs=2, help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.child:
@@ -73,10 +85,14 @@ def main():
         if mode == "mesh":
             mesh_bag(float(os.environ["BENCH_SIZE"]), path)
         else:
-            print(json.dumps(fold_bag(path, os.environ.get("BENCH_CHECK", "1") == "1")))
+            print(json.dumps(fold_bag(path, os.environ.get("BENCH_CHECK", "1") == "1",
+                                      os.environ.get("BENCH_RELAX", "1") == "1",
+                                      os.environ.get("BENCH_SOLVER", "lm"))))
         return
     rows = []
-    print("self-intersection check after each fold: " + ("off" if args.no_check else "on"))
+    print("self-intersection check after each fold: " + ("off" if args.no_check else "on")
+          + "; transient patches relaxed: "
+          + ("no" if args.no_relax else f"yes ({args.relax_solver})"))
     with tempfile.TemporaryDirectory() as folder:
         for size in args.sizes:
             path = os.path.join(folder, f"bag_{size}.npz")
@@ -84,6 +100,8 @@ def main():
             subprocess.run([sys.executable, __file__, "--child", "mesh", path], check=True,
                            env=env, stdout=subprocess.DEVNULL)
             env["BENCH_CHECK"] = "0" if args.no_check else "1"
+            env["BENCH_RELAX"] = "0" if args.no_relax else "1"
+            env["BENCH_SOLVER"] = args.relax_solver
             out = subprocess.run([sys.executable, __file__, "--child", "fold", path],
                                  check=True, capture_output=True, text=True, env=env).stdout
             row = json.loads(out.strip().splitlines()[-1])
@@ -94,7 +112,9 @@ def main():
                   + " ".join(f"{t:.3f}" for t in row["fold_seconds"])
                   + f" s; total {row['total_seconds']:.3f} s; peak traced "
                   f"{row['peak_traced_bytes'] / row['elements']:.0f} B/element, peak RSS "
-                  f"{row['peak_rss_bytes'] / 2**20:.0f} MiB", flush=True)
+                  f"{row['peak_rss_bytes'] / 2**20:.0f} MiB; transient strain p99 "
+                  f"{row['transient_p99_percent']:.1f} %, max "
+                  f"{row['transient_max_percent']:.1f} %", flush=True)
     if len(rows) >= 2:
         small, large = rows[0], rows[-1]
         factor = large["elements"] / small["elements"]

@@ -227,6 +227,5 @@ def test_two_random_folds_are_valid_or_refused(bag, lines):
     assert_valid(mesh, bag)
     flat = edge_strain(mesh)["flat"]["max_percent"]
     assert flat is None or flat < 1e-6           # None: no fabric left lying as it was
-    # no gross loss; the 0.02 % target is not met on general second folds (issue 3 note:
-    # e.g. two lines 7 degrees apart through the centre lose about 1.1 %)
-    assert abs(area(mesh) / area(bag) - 1) < 0.05
+    assert abs(area(mesh) / area(bag) - 1) < 2e-4
+

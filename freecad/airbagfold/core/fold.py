@@ -33,7 +33,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.sparse.linalg import spsolve
+from scipy.sparse.linalg import splu, spsolve
 
 from .cut import cut_region
 from .relax import relax
@@ -58,7 +58,8 @@ ALONG_FRACTION = 0.7            # ... or t does (a connector crossing the line)
 AREA_TOLERANCE = 1e-6          # relative area change a fold leaves uncorrected
 RELAX_STRAIN = 0.05             # fabric strained more than this is relaxed ...
 RELAX_RINGS = 2                 # ... with this many rings of elements around it
-MAX_AREA_SHIFT = 0.5           # largest area correction, in element sizes
+MAX_AREA_SHIFT = 2.0           # largest area correction, in element sizes
+AREA_STEPS = 4                 # Newton steps of the area correction at most
 AREA_KEPT = 5e-5               # relative area change counted as kept
 
 
@@ -209,15 +210,21 @@ def fold(mesh, spec, check_penetration=True):
     """Fold `mesh` (a LayeredMesh) by `spec` (a FoldSpec); returns the new LayeredMesh.
 
     The result is checked for self-intersection; where the stiffest hold of the connectors
-    (best for the area) makes elements next to them overlap, the hold is relaxed step by
-    step, and a fold that still penetrates is refused.
+    makes elements next to them overlap, the hold is softened step by step, and a fold that
+    still penetrates is refused.
     """
     spec.validate()
     h = _edge_scale(mesh)
-    attempts = [(True, CONNECTOR_PULLS[0])] + [(False, pull) for pull in CONNECTOR_PULLS]
+    attempts = [(True, CONNECTOR_PULLS[0], True)] + [(False, pull, True)
+                                                     for pull in CONNECTOR_PULLS]
+    # last resort: the softest hold as the rate field leaves it, its area uncorrected (a
+    # correction that large can fold fabric over; better a fold that loses area than none)
+    attempts.append((False, CONNECTOR_PULLS[-1], False))
     good = []
-    for roll, connector_pull in attempts:
-        out, rolled = _fold_with(mesh, spec, connector_pull, roll, h)
+    for roll, connector_pull, keep_area in attempts:
+        if good and not keep_area:
+            break
+        out, rolled = _fold_with(mesh, spec, connector_pull, roll, h, keep_area)
         if out is None:
             continue                      # nothing to roll: the same as holding
         if check_penetration and len(penetrating_pairs(out, mesh, max_pairs=1,
@@ -278,7 +285,7 @@ def _near_line(folded, spec, h):
     return reach > -2.0 * h
 
 
-def _fold_with(mesh, spec, connector_pull, roll, h):
+def _fold_with(mesh, spec, connector_pull, roll, h, keep_area=True):
     """One attempt at the fold with the given hold of the connectors (see solve_rho), and
     with earlier bends parallel to the line rolling (see rolling.py) or held.  Returns the
     folded mesh and the number of bends that rolled."""
@@ -416,8 +423,9 @@ def _fold_with(mesh, spec, connector_pull, roll, h):
         positions = _relax_patches(cut, positions, x, t, v, z, radius, rho, phase, moving,
                                    rolled, n_rows, spec.over, s, nvec, d, RELAX_RINGS, h)
 
-    positions, rho = _keep_area(cut, positions, x, t, rho, phase, moving, rolled, s, nvec,
-                                radius, h)
+    if keep_area:
+        positions, rho = _keep_area(cut, positions, x, t, rho, phase, moving, rolled, s,
+                                    nvec, radius, h)
     # A half turn is a rotation: node order (orientation) stays.  Kinds: elements in the
     # bend become bend connectors; moving panel fabric whose rho is not its isometric value
     # is a transient patch (strained to carry the stagger between layers).
@@ -558,7 +566,9 @@ def _keep_area(cut, positions, x, t, rho, phase, moving, rolled, s, nvec, radius
     field's own energy (the same couplings as solve_rho, connectors tied stiff) under that
     one linear constraint: delta = lambda K^-1 g, g = dA / drho.  Only nodes beyond the last
     bend line move, so the cut stays conforming; the correction concentrates where the
-    defect comes from, at the fibres' ends (rim, connectors)."""
+    defect comes from, at the fibres' ends (rim, connectors).  Joints standing on the flat
+    (rim strips, earlier bends) make the area slightly nonlinear: a few Newton steps with
+    the one factorisation finish it."""
     el = cut.elements
     reference_area = float(element_areas(cut.reference, el).sum())
     defect = float(element_areas(positions, el).sum()) - reference_area
@@ -570,7 +580,6 @@ def _keep_area(cut, positions, x, t, rho, phase, moving, rolled, s, nvec, radius
     safe = np.maximum(el, 0)
     touching = (free[safe] & (el >= 0)).any(axis=1)
     sub = el[touching]
-    g = np.pi * s * (area_gradient(positions, sub) @ nvec)        # dA / drho per node
     a, b, weight, _, _ = _rate_edges(x, sub, cut.kind[touching], radius, t)
     keep = free[a] | free[b]
     a, b, weight = a[keep], b[keep], weight[keep]
@@ -587,15 +596,22 @@ def _keep_area(cut, positions, x, t, rho, phase, moving, rolled, s, nvec, radius
                             (np.concatenate([np.arange(m), ia[both], ib[both]]),
                              np.concatenate([np.arange(m), ib[both], ia[both]]))),
                            shape=(m, m))
-    response = spsolve(matrix.tocsc(), g[free])
-    gain = float(g[free] @ response)
-    if not gain > 0:
-        return positions, rho
-    shift = (-defect / gain) * response
-    if np.pi * float(np.abs(shift).max()) > MAX_AREA_SHIFT * max_step:
-        return positions, rho             # too far for a correction: leave the defect seen
-    positions = positions.copy()
-    positions[free] += (np.pi * s * shift)[:, None] * nvec
-    rho = rho.copy()
-    rho[free] += shift
-    return positions, rho
+    factor = splu(matrix.tocsc())
+    total = np.zeros(m)
+    corrected, new_rho = positions.copy(), rho.copy()
+    for _ in range(AREA_STEPS):
+        g = np.pi * s * (area_gradient(corrected, sub) @ nvec)[free]     # dA / drho
+        response = factor.solve(g)
+        gain = float(g @ response)
+        if not gain > 0:
+            break
+        shift = (-defect / gain) * response
+        total += shift
+        if np.pi * float(np.abs(total).max()) > MAX_AREA_SHIFT * max_step:
+            return positions, rho         # too far for a correction: leave the defect seen
+        corrected[free] += (np.pi * s * shift)[:, None] * nvec
+        new_rho[free] += shift
+        defect = float(element_areas(corrected, el).sum()) - reference_area
+        if abs(defect) <= AREA_TOLERANCE * reference_area:
+            break
+    return corrected, new_rho

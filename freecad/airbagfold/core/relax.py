@@ -36,6 +36,8 @@ ITERATIONS = 8              # Gauss-Newton steps at most
 CONVERGED = 1e-4            # relative decrease of the objective that ends the iterations
 WORST_STRAIN_GROWTH = 1.25   # a relaxation may raise the worst strain by this factor
 AREA_WEIGHT = 1e2           # weight of the relative area change of the relaxed fabric
+SOLVER = "lm"               # Levenberg-Marquardt; "nlopt": nlopt's L-BFGS
+NLOPT_EVALUATIONS = 400
 
 
 def element_segments(elements, n_nodes):
@@ -56,7 +58,7 @@ def corner_triangles(elements):
 
 
 def relax(positions, reference, elements, free, tangent, arc, arc_bounds, along, level,
-          orientation, max_shift, iterations=ITERATIONS):
+          orientation, max_shift, solver=None):
     """New positions with the `free` nodes relaxed on their surfaces, and a summary.
 
     positions, reference: (n, 3); elements: (m, 4), -1 for a triangle's fourth node.
@@ -65,7 +67,7 @@ def relax(positions, reference, elements, free, tangent, arc, arc_bounds, along,
     nodes (equal limits: the node keeps its arc length).  along: unit vector of the line.
     level: (m,) bool, elements of one layer (checked for inversion in the (a, v) plane);
     orientation: (m,) +1/-1, the sign their (a, v) area had before the fold.
-    max_shift: mm, the farthest a node may slide."""
+    max_shift: mm, the farthest a node may slide.  solver: "lm" or "nlopt" (SOLVER)."""
     n = len(positions)
     if not free.any():
         return positions, {"relaxed_nodes": 0}
@@ -154,12 +156,31 @@ def relax(positions, reference, elements, free, tangent, arc, arc_bounds, along,
                                    grad[nodes] @ along])
         return res, r_area, jac, area_row
 
-    x = np.zeros(k)
+    x0 = np.zeros(k)
+    res, r_area, _, _ = residuals(x0)
+    before = float(res @ res) + r_area ** 2
+    solve = _levenberg_marquardt if (solver or SOLVER) == "lm" else _nlopt_lbfgs
+    x, energy, solves = solve(residuals, x0, lower, upper)
+    out, _, _ = place(x)
+    # least squares may buy many small strains with a few large ones: a relaxation that
+    # raises the worst strain of the edges it touches markedly is not kept
+    edges, _ = unique_edges(touched, n)
+    p99_before, worst_before = _edge_strain_figures(positions, reference, edges)
+    p99_after, worst_after = _edge_strain_figures(out, reference, edges)
+    kept = worst_after <= WORST_STRAIN_GROWTH * worst_before
+    return (out if kept else positions), {
+        "relaxed_nodes": int(len(nodes)), "objective_before": before,
+        "objective_after": energy, "evaluations": solves, "kept": bool(kept),
+        "p99_strain": (p99_before, p99_after), "worst_strain": (worst_before, worst_after)}
+
+
+def _levenberg_marquardt(residuals, x, lower, upper):
+    """Minimise |r(x)|^2 + r_area(x)^2 within the bounds; returns x, objective, solves."""
     res, r_area, jac, area_row = residuals(x, True)
-    before = energy = float(res @ res) + r_area ** 2
+    energy = float(res @ res) + r_area ** 2
     damping = 1e-3
     solves = 0
-    for _ in range(iterations):
+    for _ in range(ITERATIONS):
         normal = (jac.T @ jac).tocsc()
         diag = normal.diagonal()
         rhs = -(jac.T @ res) - area_row * r_area
@@ -191,17 +212,34 @@ def relax(positions, reference, elements, free, tangent, arc, arc_bounds, along,
         if converged:
             break
         res, r_area, jac, area_row = residuals(x, True)
-    out, _, _ = place(x)
-    # least squares may buy many small strains with a few large ones: a relaxation that
-    # raises the worst strain of the edges it touches markedly is not kept
-    edges, _ = unique_edges(touched, n)
-    p99_before, worst_before = _edge_strain_figures(positions, reference, edges)
-    p99_after, worst_after = _edge_strain_figures(out, reference, edges)
-    kept = worst_after <= WORST_STRAIN_GROWTH * worst_before
-    return (out if kept else positions), {
-        "relaxed_nodes": int(len(nodes)), "objective_before": before,
-        "objective_after": energy, "solves": solves, "kept": bool(kept),
-        "p99_strain": (p99_before, p99_after), "worst_strain": (worst_before, worst_after)}
+    return x, energy, solves
+
+
+def _nlopt_lbfgs(residuals, x, lower, upper):
+    """The same objective by nlopt's bound-constrained L-BFGS (for comparison: see the
+    module doc and benchmarks/relax_benchmark.py); returns x, objective, evaluations."""
+    import nlopt
+
+    def objective(y, grad):
+        res, r_area, jac, area_row = residuals(y, grad.size > 0)
+        if grad.size:
+            grad[:] = 2.0 * (jac.T @ res + area_row * r_area)
+        return float(res @ res) + r_area ** 2
+
+    opt = nlopt.opt(nlopt.LD_LBFGS, len(x))
+    opt.set_lower_bounds(lower)
+    opt.set_upper_bounds(upper)
+    opt.set_min_objective(objective)
+    opt.set_maxeval(NLOPT_EVALUATIONS)
+    opt.set_ftol_rel(CONVERGED)
+    start = objective(x, np.zeros(0))
+    try:
+        y = opt.optimize(x)
+    except nlopt.RoundoffLimited:
+        y = x
+    value = objective(y, np.zeros(0))
+    return (y, value, opt.get_numevals()) if value < start else (x, start,
+                                                                 opt.get_numevals())
 
 
 def _edge_strain_figures(positions, reference, edges):
