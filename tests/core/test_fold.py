@@ -102,6 +102,23 @@ def test_chained_folds_zigzag_keep_area(bag):
     assert abs(area(mesh) / area(bag) - 1) < 2e-4
 
 
+@pytest.mark.xfail(strict=True, raises=AirbagFoldError,
+                   reason="a Z-fold (accordion) of four 150 mm segments: from the third fold "
+                   "on, the earlier U-bends at both ends of the moving stack are held and "
+                   "the fabric next to them folds over; the fold is refused as penetrating")
+def test_four_fold_accordion():
+    pos, el = two_panels(75, 20, 750.0, 200.0, GAP)
+    flat = assemble_bag(pos, el, gap=GAP, size=10.0)
+    mesh = flat
+    for k in range(4):
+        sense = "clockwise" if k % 2 == 0 else "anticlockwise"
+        mesh = fold(mesh, FoldSpec((375.0 - 150.0 * (k + 1), 0.0), (0.0, 1.0), 6.0, "right",
+                                   sense))
+    assert_valid(mesh, flat)
+    assert layer_count(mesh) == 10
+    assert abs(area(mesh) / area(flat) - 1) < 2e-4
+
+
 def oblique_then_crossing(bag):
     mesh = fold(bag, FoldSpec((60.0, 0.0), (0.3, 1.0), 4.0, "right", "clockwise"))
     return fold(mesh, FoldSpec((0.0, 40.0), (1.0, -0.2), 4.0, "left", "anticlockwise"))
