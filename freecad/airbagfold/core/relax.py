@@ -10,18 +10,22 @@ bounds are the clearance constraints: layers stay on their own surfaces, which k
 spacing.  Nodes on a segment's end line (a bend line of the conforming cut) keep their arc
 length.
 
-Objective: the logarithmic strain ln(l / l_ref) of every edge and quad diagonal of the
-elements touching the free nodes (stretch and shortening weigh alike), plus a penalty on any
-triangle of a level layer that shrinks below a share of its reference area in the
-developed (a, v) plane of its surface (so no element inverts), and the relative change of
-the relaxed elements' total area, in the least-squares sense.
+Objective, in the least-squares sense: the logarithmic strain s = ln(l / l_ref) of every
+edge and quad diagonal of the elements touching the free nodes (stretch and shortening weigh
+alike), as s sqrt(1 + (s / 0.1)^2) so that strains beyond 10 % weigh like their square and
+a few badly distorted edges are not traded for many slightly better ones, the edges of the
+rim strip five times (one gap high, it shears out of shape at the least offset); a penalty
+on any triangle of a level layer that shrinks below a share of its reference area in the
+developed (a, v) plane of its surface (so no element inverts); and the relative change of
+the relaxed elements' total area.
 
 Method: Levenberg-Marquardt with sparse direct solves (scipy), the bounds kept by
-projection.  The problem is stiff (rim edges one gap long beside panel edges of the mesh
-size) and its conditioning worsens with mesh refinement, so gradient methods stall: on the
-demo's third fold at 100k elements nlopt's L-BFGS (with Jacobi scaling), truncated Newton
-and MMA/CCSA with the constraints either hit 200-400 evaluations unconverged or took tens
-of seconds, where a handful of Gauss-Newton steps converge (benchmarks/fold_benchmark.py).
+projection, the dense area row by Sherman-Morrison.  The problem is stiff (rim edges one
+gap long beside panel edges of the element size) and its conditioning worsens with mesh
+refinement, which is where gradient methods lose: `benchmarks/fold_benchmark.py
+--relax-solver nlopt` runs the same objective with nlopt's bound-constrained L-BFGS.
+A relaxation that raises the worst strain of the edges it touches by more than a quarter
+is dropped.
 """
 import numpy as np
 import scipy.sparse as sp
@@ -34,7 +38,9 @@ MIN_AREA_RATIO = 0.3        # a triangle of a level layer keeps this share of it
 INVERSION_PENALTY = 1e2     # weight of the area shortfall against the strain
 ITERATIONS = 8              # Gauss-Newton steps at most
 CONVERGED = 1e-4            # relative decrease of the objective that ends the iterations
-WORST_STRAIN_GROWTH = 1.25   # a relaxation may raise the worst strain by this factor
+WORST_STRAIN_GROWTH = 1.25  # a relaxation may raise the worst strain by this factor
+STRAIN_SCALE = 0.1          # strains beyond this weigh like their square (see residuals)
+JOINT_WEIGHT = 5.0          # weight of the edges of joints (rim strip) against panel edges
 AREA_WEIGHT = 1e2           # weight of the relative area change of the relaxed fabric
 SOLVER = "lm"               # Levenberg-Marquardt; "nlopt": nlopt's L-BFGS
 NLOPT_EVALUATIONS = 400
@@ -79,6 +85,13 @@ def relax(positions, reference, elements, free, tangent, arc, arc_bounds, along,
     ref_sq = np.sum((reference[pairs[:, 0]] - reference[pairs[:, 1]]) ** 2, axis=1)
     pairs, ref_sq = pairs[ref_sq > 0], ref_sq[ref_sq > 0]
     i, j = pairs[:, 0], pairs[:, 1]
+    # edges of joints between layers (the rim strip: one gap high) weigh more: the least
+    # offset between its two layers shears it out of shape
+    joint = elements[touching & ~level]
+    joint_keys = np.unique(np.sort(element_segments(joint, n), axis=1) @ [n, 1]) \
+        if len(joint) else np.zeros(0, dtype=np.int64)
+    seg_weight = np.where(np.isin(np.sort(pairs, axis=1) @ [n, 1], joint_keys),
+                          JOINT_WEIGHT, 1.0)
     chosen = np.flatnonzero(touching & level)
     tri, owner = corner_triangles(elements[chosen])
     tri_sign = orientation[chosen][owner]
@@ -118,7 +131,11 @@ def relax(positions, reference, elements, free, tangent, arc, arc_bounds, along,
         p, ua, uv = place(x)
         diff = p[i] - p[j]
         sq = np.maximum(np.sum(diff * diff, axis=1), 1e-300)
-        r_seg = 0.5 * np.log(sq / ref_sq)
+        log_strain = 0.5 * np.log(sq / ref_sq)
+        # r^2 = s^2 + s^4 / s0^2: strains beyond STRAIN_SCALE weigh like their square, so a
+        # few badly distorted edges cannot be bought with many slightly better ones
+        grow = np.sqrt(1.0 + (log_strain / STRAIN_SCALE) ** 2)
+        r_seg = seg_weight * log_strain * grow
         a0, a1, a2 = (ua[tri[:, c]] for c in range(3))
         b0, b1, b2 = (uv[tri[:, c]] for c in range(3))
         area = 0.5 * tri_sign * ((a1 - a0) * (b2 - b0) - (a2 - a0) * (b1 - b0))
@@ -137,7 +154,7 @@ def relax(positions, reference, elements, free, tangent, arc, arc_bounds, along,
                 cols.append(var[ok])
                 vals.append(value[ok])
 
-        g = diff / sq[:, None]
+        g = (seg_weight * (grow + (log_strain / STRAIN_SCALE) ** 2 / grow) / sq)[:, None] * diff
         row = np.arange(len(i))
         add(row, i, np.sum(g * tangent[i], axis=1), g @ along)
         add(row, j, -np.sum(g * tangent[j], axis=1), -(g @ along))
