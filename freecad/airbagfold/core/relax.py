@@ -36,7 +36,7 @@ from .topology import unique_edges
 
 MIN_AREA_RATIO = 0.3        # a triangle of a level layer keeps this share of its area
 INVERSION_PENALTY = 1e2     # weight of the area shortfall against the strain
-ITERATIONS = 8              # Gauss-Newton steps at most
+ITERATIONS = 5              # Gauss-Newton steps at most
 CONVERGED = 1e-4            # relative decrease of the objective that ends the iterations
 WORST_STRAIN_GROWTH = 1.25  # a relaxation may raise the worst strain by this factor
 STRAIN_SCALE = 0.1          # strains beyond this weigh like their square (see residuals)
