@@ -4,7 +4,7 @@
 SHELL := /bin/bash
 PY := tools/freecad-python
 
-.PHONY: setup setup-test demo test test-core test-app test-gui bench clean
+.PHONY: setup setup-test demo test test-core test-io test-app test-gui gui-pictures bench clean
 
 setup:
 	tools/setup.sh
@@ -22,11 +22,18 @@ test: setup-test
 test-core:
 	$(PY) -m pytest -q tests/core
 
+test-io:
+	$(PY) -m pytest -q tests/io
+
 test-app:
 	$(PY) -m pytest -q tests/app
 
 test-gui:
 	$(PY) -m pytest -q tests/gui
+
+# the README's GUI pictures: run the GUI workflow test, copy its screenshots to docs/images/
+gui-pictures:
+	$(PY) tools/gui_pictures.py --run
 
 clean:
 	rm -rf out tests/artifacts .pytest_cache

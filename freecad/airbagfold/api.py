@@ -20,14 +20,21 @@ from .core.report import mesh_report
 from .features.bag import DEFAULT_GAP, Bag
 from .features.bag_mesh import DEFAULT_SIZE, ELEMENT_TYPES, BagMesh
 from .features.base import LayeredMeshStore
+from .features import fold_line
 from .features.fold import DEFAULT_WIDTH, Fold
+from .features.coarsen import Coarsen
+from .features.check import Check, stored_report
+from .core.check import CheckSpec, check_mesh
+from .core.coarsen import DEFAULT_BEND_ROWS, DEFAULT_TOLERANCE
+from .core.quality import FABRIC_E, FABRIC_NU, FABRIC_RHO
 from .core.fold import DEFAULT_BEND_RESOLUTION, DEFAULT_CLEARANCE, SENSES, SIDES
 from .gmsh_mesher import gmsh_source_property
-from .io.lsdyna import write_keyword
+from .io import formats as export_formats
 
 __all__ = ["disc_outline", "rectangle_outline", "polygon_outline", "outline_from_file",
-           "make_bag", "make_bag_mesh", "add_fold", "layered_mesh", "report", "check", "export_lsdyna",
-           "AirbagFoldError"]
+           "make_bag", "make_bag_mesh", "add_fold", "add_coarsen", "make_check", "check_report",
+           "layered_mesh", "report", "check", "export_lsdyna",
+           "export", "AirbagFoldError"]
 
 
 def _document(doc):
@@ -57,6 +64,10 @@ def outline_from_file(path, sketch="Sketch", doc=None, name="Outline"):
 
 def _view_provider(obj, kind):
     if FreeCAD.GuiUp:
+        if kind in ("Coarsen", "Check"):
+            from .gui import coarsen_check_commands
+            coarsen_check_commands.attach(obj, kind)
+            return
         from .gui import view_providers
         view_providers.attach(obj, kind)
 
@@ -102,31 +113,54 @@ def make_bag_mesh(bag, size=DEFAULT_SIZE, elements="quad", name="BagMesh"):
 
 
 def _is_mesh_feature(obj):
-    return isinstance(getattr(obj, "Proxy", None), (BagMesh, Fold))
+    """A BagMesh, a Fold, or any feature with layered data (a Coarsen)."""
+    return (isinstance(getattr(obj, "Proxy", None), (BagMesh, Fold))
+            or LayeredMeshStore.PROPERTY in getattr(obj, "PropertiesList", ()))
 
 
-def add_fold(base, point, direction, width=DEFAULT_WIDTH, side="right", sense="clockwise",
-             bend_resolution=DEFAULT_BEND_RESOLUTION, clearance=DEFAULT_CLEARANCE,
-             name="Fold"):
-    """Fold feature after `base` (a BagMesh or a Fold).
+def _line_source(line):
+    """LineSource value from `line`: an object, or (object, "Edge3") / (object, ["Edge3"])."""
+    if isinstance(line, (tuple, list)):
+        obj, sub = line
+        return obj, [sub] if isinstance(sub, str) else list(sub)
+    return line, []
 
-    point (x, y) and direction (dx, dy) give the fold line in XY (mm); width: distance
+
+def add_fold(base, point=None, direction=None, width=DEFAULT_WIDTH, side="right",
+             sense="clockwise", bend_resolution=DEFAULT_BEND_RESOLUTION,
+             clearance=DEFAULT_CLEARANCE, relax=True, name="Fold", line=None):
+    """Fold feature after `base` (a BagMesh, a Fold or a Coarsen).
+
+    point (x, y) and direction (dx, dy) give the fold line in XY (mm); or `line` does: a
+    sketch line, straight edge or datum line, as (object, "Edge3") or an object with one
+    edge; the fold keeps following it (its LineSource property); width: distance
     between the innermost facing layers after the fold (mm); side: 'left' or 'right' of the
     direction moves; sense: 'anticlockwise' (+180 deg about the direction) or 'clockwise';
-    bend_resolution: element rows per half turn; clearance: least gap kept (mm).
+    bend_resolution: element rows per half turn; clearance: least gap kept (mm);
+    relax: relax the strained fabric on its layers (less strain, a little more time).
     """
     if not _is_mesh_feature(base):
-        raise AirbagFoldError(f"base must be a BagMesh or a Fold, got {base!r}")
+        raise AirbagFoldError(f"base must be a BagMesh or a Fold (or a Coarsen), got {base!r}")
     if side not in SIDES:
         raise AirbagFoldError(f"side must be 'left' or 'right', got {side!r}")
     if sense not in SENSES:
         raise AirbagFoldError(f"sense must be 'anticlockwise' or 'clockwise', got {sense!r}")
+    if line is not None:
+        source = _line_source(line)
+        line_point, line_direction = fold_line.resolve(*source)
+        point = point if point is not None else (line_point.x, line_point.y)
+        direction = direction if direction is not None else (line_direction.x,
+                                                             line_direction.y)
+    if point is None or direction is None:
+        raise AirbagFoldError("add_fold needs a fold line: point and direction, or line")
     px, py = (float(v) for v in point)
     dx, dy = (float(v) for v in direction)
     if dx == 0 and dy == 0:
         raise AirbagFoldError("direction must not be (0, 0)")
     if not float(width) > 0:
         raise AirbagFoldError(f"width must be greater than 0 mm, got {width}")
+    if not isinstance(relax, bool):
+        raise AirbagFoldError(f"relax must be True or False, got {relax!r}")
     if not (isinstance(bend_resolution, int) and 1 <= bend_resolution <= 64):
         raise AirbagFoldError(f"bend_resolution must be a whole number from 1 to 64, "
                               f"got {bend_resolution!r}")
@@ -140,8 +174,78 @@ def add_fold(base, point, direction, width=DEFAULT_WIDTH, side="right", sense="c
     obj.Sense = sense
     obj.BendResolution = bend_resolution
     obj.Clearance = float(clearance)
+    obj.Relax = relax
+    if line is not None:
+        obj.LineSource = source
     _view_provider(obj, "Fold")
     return obj
+
+
+def add_coarsen(base, target_size=0.0, bend_rows=DEFAULT_BEND_ROWS,
+                tolerance=DEFAULT_TOLERANCE, name="Coarsen"):
+    """Coarsen feature after `base` (a Fold, usually the last; any mesh feature works).
+
+    target_size: target element size in mm (0: the BagMesh's element size); bend_rows:
+    least element rows per half turn of a bend; tolerance: how far the coarse surface may
+    lie from the input (mm).
+    """
+    if not _is_mesh_feature(base):
+        raise AirbagFoldError(f"base must be a BagMesh, Fold or Coarsen, got {base!r}")
+    if not float(target_size) >= 0:
+        raise AirbagFoldError(f"target_size must be 0 (the mesh size) or more mm, got "
+                              f"{target_size}")
+    if not (isinstance(bend_rows, int) and 1 <= bend_rows <= 64):
+        raise AirbagFoldError(f"bend_rows must be a whole number from 1 to 64, got "
+                              f"{bend_rows!r}")
+    if not float(tolerance) > 0:
+        raise AirbagFoldError(f"tolerance must be greater than 0 mm, got {tolerance}")
+    obj = base.Document.addObject("Fem::FemMeshObjectPython", name)
+    Coarsen(obj)
+    obj.Base = base
+    obj.TargetSize = float(target_size)
+    obj.BendRows = bend_rows
+    obj.Tolerance = float(tolerance)
+    _view_provider(obj, "Coarsen")
+    return obj
+
+
+def make_check(base, E=FABRIC_E, rho=FABRIC_RHO, nu=FABRIC_NU, clearance_separation=0.0,
+               name="Check"):
+    """Check feature of `base` (a BagMesh, Fold or Coarsen): the FE check as read-only
+    properties.  E in MPa, rho in t/mm^3; clearance_separation in mm (0: three element
+    sizes)."""
+    if not _is_mesh_feature(base):
+        raise AirbagFoldError(f"base must be a BagMesh, Fold or Coarsen, got {base!r}")
+    CheckSpec(E=float(E), rho=float(rho), nu=float(nu),
+              clearance_separation=float(clearance_separation)).validate()
+    obj = base.Document.addObject("App::FeaturePython", name)
+    Check(obj)
+    obj.Base = base
+    obj.YoungsModulus = float(E)
+    obj.Density = float(rho)
+    obj.PoissonRatio = float(nu)
+    obj.ClearanceSeparation = float(clearance_separation)
+    _view_provider(obj, "Check")
+    return obj
+
+
+def check_report(obj, E=FABRIC_E, rho=FABRIC_RHO, nu=FABRIC_NU, clearance_separation=0.0):
+    """The FE check as a dict: a Check object's stored report, or the check of a mesh
+    feature computed now with the given fabric values."""
+    if isinstance(getattr(obj, "Proxy", None), Check):
+        for item in [obj] + list(obj.OutListRecursive):
+            message = error_of(item)
+            if message:
+                raise AirbagFoldError(message if message.startswith(obj.Label) else
+                                      f"{obj.Label}: {item.Label}: {message}")
+        if "Touched" in obj.State or not obj.ReportJson:
+            raise AirbagFoldError(f"{obj.Label}: needs a recompute")
+        return stored_report(obj)
+    check(obj)
+    figures, _, _ = check_mesh(layered_mesh(obj), CheckSpec(
+        E=float(E), rho=float(rho), nu=float(nu),
+        clearance_separation=float(clearance_separation)))
+    return figures
 
 
 def layered_mesh(obj):
@@ -182,7 +286,23 @@ def report(obj):
     return mesh_report(layered_mesh(obj))
 
 
-def export_lsdyna(obj, path, title=None):
-    """Write the object's mesh as an LS-DYNA keyword deck with reference geometry."""
+def export(obj, path, format=None, **options):
+    """Write the object's mesh (a BagMesh, Fold or Coarsen) for a solver, atomically.
+
+    format: 'k' (LS-DYNA), 'pc' (PAM-CRASH), 'rad' (Radioss), 'inp' (Abaqus), 'bdf'
+    (Nastran) or 'vtu' (VTK); by default from the file extension.  options: the fields of
+    io.options.ExportOptions (title defaults to the object's label; node_offset,
+    element_offset, part_offset, units, thickness, density, young, poisson, and for
+    LS-DYNA inflation=True with end_time and the inflator values).
+    """
+    if not _is_mesh_feature(obj):
+        raise AirbagFoldError(f"can only export a BagMesh, a Fold or a Coarsen, got "
+                              f"{getattr(obj, 'Label', obj)!r}")
     check(obj)
-    return write_keyword(layered_mesh(obj), path, title=title or obj.Label)
+    options.setdefault("title", obj.Label)
+    return export_formats.write(layered_mesh(obj), path, format, **options)
+
+
+def export_lsdyna(obj, path, title=None, **options):
+    """Write the object's mesh as an LS-DYNA keyword deck with reference geometry."""
+    return export(obj, path, "k", title=title or obj.Label, **options)

@@ -13,6 +13,12 @@ class AirbagFoldWorkbench(FreeCADGui.Workbench):
         from .gui import commands
         self.appendToolbar("Airbag Fold", commands.COMMANDS)
         self.appendMenu("Airbag Fold", commands.COMMANDS)
+        from .gui import coarsen_check_commands
+        self.appendToolbar("Airbag Fold", coarsen_check_commands.COMMANDS)
+        self.appendMenu("Airbag Fold", coarsen_check_commands.COMMANDS)
+        from .gui import export_command
+        self.appendToolbar("Airbag Fold", export_command.COMMANDS)
+        self.appendMenu("Airbag Fold", export_command.COMMANDS)
 
     def Activated(self):
         return

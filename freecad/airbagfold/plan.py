@@ -12,7 +12,7 @@ from .core.errors import AirbagFoldError
 
 DEFAULT_GAP = 0.4            # mm
 DEFAULT_ELEMENTS = "quad"
-EXPORT_FORMATS = ("k",)      # formats this version writes
+EXPORT_FORMATS = ("k", "pc", "rad", "inp", "bdf", "vtu")   # io.formats.FORMATS names
 ELEMENT_TYPES = ("quad", "tria")
 OUTLINE_KINDS = ("disc", "rectangle", "polygon", "sketch")
 
@@ -93,7 +93,7 @@ def _outline(value, where, base_dir):
 
 def _fold(value, where):
     _keys(value, where, required=("point", "direction", "width", "side", "sense"),
-          optional=("bend_resolution", "clearance"))
+          optional=("bend_resolution", "clearance", "relax"))
     fold = {"point": _point(value["point"], where + ".point"),
             "direction": _point(value["direction"], where + ".direction"),
             "width": _number(value["width"], where + ".width", True),
@@ -109,12 +109,36 @@ def _fold(value, where):
         fold["bend_resolution"] = res
     if "clearance" in value:
         fold["clearance"] = _number(value["clearance"], where + ".clearance", True)
+    if "relax" in value:
+        if not isinstance(value["relax"], bool):
+            raise PlanError(f"{where}.relax: expected true or false, "
+                            f"got {json.dumps(value['relax'])}")
+        fold["relax"] = value["relax"]
     return fold
+
+
+def _coarsen(value, where):
+    """The Coarsen step after the last fold: every key optional (defaults: the mesh size,
+    4 rows per bend, 0.05 mm)."""
+    _keys(value, where, optional=("target_size", "bend_rows", "tolerance"))
+    out = {}
+    if "target_size" in value:
+        out["target_size"] = _number(value["target_size"], where + ".target_size", True)
+    if "bend_rows" in value:
+        rows = value["bend_rows"]
+        if isinstance(rows, bool) or not isinstance(rows, int) or not 1 <= rows <= 64:
+            raise PlanError(f"{where}.bend_rows: expected a whole number from 1 to 64, "
+                            f"got {json.dumps(rows)}")
+        out["bend_rows"] = rows
+    if "tolerance" in value:
+        out["tolerance"] = _number(value["tolerance"], where + ".tolerance", True)
+    return out
 
 
 def parse_plan(data, base_dir="."):
     """Validate a plan (already decoded from JSON); returns it with defaults filled in."""
-    _keys(data, "plan", required=("name", "bag", "mesh"), optional=("folds", "export"))
+    _keys(data, "plan", required=("name", "bag", "mesh"),
+          optional=("folds", "coarsen", "export"))
     name = _string(data["name"], "plan.name")
     if not re.fullmatch(r"[A-Za-z0-9_][A-Za-z0-9_.-]*", name):
         raise PlanError(f"plan.name: {name!r} must be a file name "
@@ -136,6 +160,8 @@ def parse_plan(data, base_dir="."):
     if not isinstance(folds, list):
         raise PlanError(f"plan.folds: expected a list, got {json.dumps(folds)}")
     plan["folds"] = [_fold(f, f"plan.folds[{i}]") for i, f in enumerate(folds)]
+    plan["coarsen"] = (_coarsen(data["coarsen"], "plan.coarsen")
+                       if "coarsen" in data else None)
     exports = data.get("export", ["k"])
     if not isinstance(exports, list):
         raise PlanError(f"plan.export: expected a list, got {json.dumps(exports)}")

@@ -1,7 +1,8 @@
 """Run a plan: build the document through the console API, recompute, write the outputs.
 
-Outputs (DIR/NAME.FCStd, DIR/NAME.k, DIR/report.json) are written only when everything
-succeeded, each atomically, so a failed run leaves none of them behind.
+Outputs (DIR/NAME.FCStd, a DIR/NAME.<format> deck per plan export, DIR/report.json) are
+written only when everything succeeded, each atomically, so a failed run leaves none of
+them behind.
 """
 import json
 import os
@@ -14,7 +15,7 @@ import FreeCAD
 from . import api
 from .core.errors import AirbagFoldError
 from .io.atomic import atomic_write
-from .io.lsdyna import keyword_deck
+from .io import formats
 from .plan import load_plan, parse_plan
 
 
@@ -52,10 +53,12 @@ def build_document(plan, doc, progress=_console_progress):
     mesh = api.make_bag_mesh(bag, size=plan["mesh"]["size"], elements=plan["mesh"]["elements"])
     steps = [mesh]
     for i, fold in enumerate(plan["folds"]):
-        options = {k: fold[k] for k in ("bend_resolution", "clearance") if k in fold}
+        options = {k: fold[k] for k in ("bend_resolution", "clearance", "relax") if k in fold}
         steps.append(api.add_fold(steps[-1], fold["point"], fold["direction"], width=fold["width"],
                             side=fold["side"], sense=fold["sense"], name=f"Fold{i + 1:03d}",
                             **options))
+    if plan.get("coarsen") is not None:
+        steps.append(api.add_coarsen(steps[-1], name="Coarsen", **plan["coarsen"]))
     progress(f"meshing the bag (Gmsh, element size {plan['mesh']['size']:g} mm)"
              + (f" and folding it {len(plan['folds'])} times" if plan["folds"] else ""))
     started = time.time()
@@ -78,6 +81,8 @@ def step_summary(obj):
                "nodes": figures["nodes"], "elements": figures["elements"]}
     if hasattr(obj, "FoldSeconds"):
         summary["fold_seconds"] = obj.FoldSeconds
+    if hasattr(obj, "CoarsenSeconds"):
+        summary["coarsen_seconds"] = obj.CoarsenSeconds
     return summary
 
 
@@ -99,16 +104,16 @@ def run_plan(plan, out_dir, progress=_console_progress, pictures=True):
         steps = build_document(plan, doc, progress)
         mesh = steps[-1]
         report = {"plan": name, "mesh_object": mesh.Name, **api.report(mesh),
-                  "steps": [step_summary(obj) for obj in steps]}
-        deck = keyword_deck(api.layered_mesh(mesh), title=name) if "k" in plan["export"] else None
+                  "steps": [step_summary(obj) for obj in steps],
+                  "check": api.check_report(mesh)}
         os.makedirs(out_dir, exist_ok=True)
         staging = tempfile.mkdtemp(prefix=f".{name}.", dir=out_dir)
         doc.saveAs(os.path.join(staging, f"{name}.FCStd"))
         outputs = [f"{name}.FCStd"]
-        if deck is not None:
-            with atomic_write(os.path.join(staging, f"{name}.k")) as handle:
-                handle.write(deck)
-            outputs.append(f"{name}.k")
+        for fmt in dict.fromkeys(plan["export"]):       # each format once, in plan order
+            deck = f"{name}.{fmt}"
+            formats.write(api.layered_mesh(mesh), os.path.join(staging, deck), fmt, title=name)
+            outputs.append(deck)
         with atomic_write(os.path.join(staging, "report.json"), encoding="utf-8") as handle:
             json.dump(report, handle, indent=2)
             handle.write("\n")
@@ -118,6 +123,8 @@ def run_plan(plan, out_dir, progress=_console_progress, pictures=True):
             for k, obj in enumerate(steps):
                 picture = f"{name}_step{k}.png"
                 title = f"{name}: {'flat bag' if k == 0 else f'after fold {k}'}"
+                if hasattr(obj, "CoarsenSeconds"):
+                    title = f"{name}: coarsened"
                 render_png(api.layered_mesh(obj), os.path.join(staging, picture), title,
                            z_scale=5.0 if k else 1.0)
                 outputs.append(picture)

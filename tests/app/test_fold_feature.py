@@ -68,7 +68,22 @@ def test_add_fold_refuses_bad_arguments(doc, folded):
         api.add_fold(f1, (0, 0), (0, 1), width=-2)
     with pytest.raises(AirbagFoldError, match="base must be a BagMesh or a Fold"):
         api.add_fold(doc.getObject("Bag"), (0, 0), (0, 1))
+    with pytest.raises(AirbagFoldError, match="relax must be True or False, got 'no'"):
+        api.add_fold(f1, (0, 0), (0, 1), relax="no")
     assert len(doc.Objects) == count
+
+
+def test_relax_switches_the_relaxation_of_transient_patches(doc, folded):
+    """The second fold crosses the first one's bend: relaxed (the default) its transient
+    patches strain less than held as the rate field leaves them; both keep the area."""
+    _, _, f2 = folded
+    assert f2.Relax
+    relaxed = api.report(f2)["edge_strain"]["transient"]["p99_percent"]
+    f2.Relax = False
+    doc.recompute()
+    held = api.report(f2)
+    assert held["closed"] and abs(held["area_change_percent"]) < 0.02
+    assert relaxed < 0.9 * held["edge_strain"]["transient"]["p99_percent"]
 
 
 def test_folds_reopen_identical_without_recompute(doc, folded, tmp_path, freecad):

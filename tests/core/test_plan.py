@@ -52,6 +52,9 @@ def with_change(path, value):
                    "sense": "clockwise"}], r"plan.folds\[0\].direction: must not be \[0, 0\]"),
     (("folds",), [{"point": [0, 0], "direction": [0, 1], "width": 4, "side": "up",
                    "sense": "clockwise"}], r"plan.folds\[0\].side: 'up' is not one of"),
+    (("folds",), [{"point": [0, 0], "direction": [0, 1], "width": 4, "side": "left",
+                   "sense": "clockwise", "relax": "yes"}],
+     r'plan.folds\[0\].relax: expected true or false, got "yes"'),
 ])
 def test_bad_plans_name_the_offending_value(path, value, message):
     with pytest.raises(PlanError, match=message):

@@ -60,11 +60,12 @@ def run():
           FreeCADGui.activeWorkbench().name())
     icons = [FreeCADGui.getWorkbench("AirbagFoldWorkbench").Icon] + [
         FreeCADGui.Command.get(c).getInfo()["pixmap"]
-        for c in ("AirbagFold_BagFromSketch", "AirbagFold_MeshBag")]
+        for c in ("AirbagFold_BagFromSketch", "AirbagFold_MeshBag", "AirbagFold_Fold")]
     check("icons_exist", all(os.path.isfile(i) for i in icons), icons)
     listed = FreeCADGui.listCommands()
     check("commands_registered",
-          all(c in listed for c in ("AirbagFold_BagFromSketch", "AirbagFold_MeshBag")))
+          all(c in listed for c in ("AirbagFold_BagFromSketch", "AirbagFold_MeshBag",
+                                    "AirbagFold_Fold")))
 
     doc = FreeCAD.newDocument("GuiSession")
     check("undo_enabled", doc.UndoMode == 1, doc.UndoMode)

@@ -1,21 +1,17 @@
 """The workbench in the real FreeCAD GUI (under Xvfb): commands, undo, view providers and a
 screenshot. gui_session.py does the work inside FreeCAD; this test runs it and judges the
 result file it writes."""
-import json
-import os
-import shutil
-import signal
 import struct
-import subprocess
 import zlib
 from pathlib import Path
 
 import pytest
 
+from freecad_gui import run_session
+
 REPO = Path(__file__).resolve().parents[2]
-OUT = REPO / "tests" / "artifacts" / "gui"
+OUT = REPO / "tests" / "artifacts" / "gui" / "basics"
 TIMEOUT = 240  # s; a run takes about 10 s
-MOD_LINK = Path.home() / ".local/share/FreeCAD/Mod/AirbagFold"
 
 
 def png_info(path):
@@ -37,28 +33,7 @@ def png_info(path):
 
 @pytest.fixture(scope="module")
 def session():
-    if not (shutil.which("freecad") and shutil.which("xvfb-run")):
-        pytest.skip("needs the FreeCAD GUI (freecad) and xvfb-run")
-    if not (MOD_LINK / "InitGui.py").is_file():
-        pytest.fail(f"the workbench is not installed as {MOD_LINK}: run tools/setup.sh")
-    shutil.rmtree(OUT, ignore_errors=True)
-    OUT.mkdir(parents=True)
-    env = dict(os.environ, QTWEBENGINE_DISABLE_SANDBOX="1", AIRBAGFOLD_GUI_OUT=str(OUT))
-    command = ["xvfb-run", "-a", "-s", "-screen 0 1280x1024x24", "freecad",
-               str(REPO / "tests" / "gui" / "gui_session.py")]
-    with open(OUT / "freecad.log", "wb") as log:
-        # Own process group: on timeout, kill xvfb-run, Xvfb and FreeCAD together.
-        proc = subprocess.Popen(command, cwd=REPO, env=env, stdout=log,
-                                stderr=subprocess.STDOUT, start_new_session=True)
-        try:
-            proc.wait(timeout=TIMEOUT)
-        except subprocess.TimeoutExpired:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait()
-            pytest.fail(f"FreeCAD GUI session timed out after {TIMEOUT} s; see {log.name}")
-    result = OUT / "result.json"
-    assert result.is_file(), f"no result file (exit code {proc.returncode}); see {log.name}"
-    return json.loads(result.read_text())
+    return run_session("gui_session.py", OUT, TIMEOUT)
 
 
 def test_session_ran_without_error(session):

@@ -346,6 +346,12 @@ def _closest_points(x, v):
     return lam[0] * a + lam[1] * b + lam[2] * c, lam
 
 
+def closest_points_on_triangles(x, v):
+    """Closest points on triangles to points, coordinate-major: x (3, p), v (3 vertices, 3
+    coordinates, p).  Returns the points (3, p) and their barycentrics (3, p)."""
+    return _closest_points(x, v)
+
+
 def min_node_to_surface_distance(mesh, reference_separation):
     """(distance, (node, element)): the least distance from a node to an element not
     containing it, counting only elements whose nearest point to the node has a reference

@@ -1,10 +1,11 @@
-"""Element quality: characteristic length, aspect ratio, quad warpage, explicit time step.
+"""Element quality: characteristic length, aspect ratio, quad warpage, scaled Jacobian,
+explicit time step.
 
 Units are mm, t, s: E in MPa, rho in t/mm^3, time in s.
 """
 import numpy as np
 
-from .geometry import element_areas, element_side_lengths
+from .geometry import element_areas, element_normals, element_side_lengths
 
 # Fabric defaults (DESIGN.md): E = 0.3 GPa, rho = 900 kg/m^3, nu = 0.3.
 FABRIC_E = 300.0        # MPa
@@ -53,6 +54,36 @@ def warpage_deg(positions, elements):
     w2 = angle(np.cross(b - a, d - a), np.cross(c - b, d - b))
     out[quad] = np.maximum(w1, w2)
     return out
+
+
+def scaled_jacobian(positions, elements):
+    """Least scaled Jacobian over an element's corners: the corner's cross product of its
+    two sides, along the element normal, over the sides' lengths.  1 for a square (a
+    triangle's corners are scaled by sin 60 deg, so an equilateral one gives 1); 0 or less
+    for a degenerate or inverted corner."""
+    p = positions
+    tri = elements[:, 3] < 0
+    el = np.where(tri[:, None], np.stack([elements[:, 0], elements[:, 1], elements[:, 2],
+                                          elements[:, 2]], axis=1), elements)
+    normal = element_normals(p, elements)
+    out = np.full(len(elements), np.inf)
+    for k in range(4):
+        prev, cur, nxt = el[:, (k - 1) % 4], el[:, k], el[:, (k + 1) % 4]
+        # a triangle's third node is repeated: its corner at node 2 closes to node 0, and
+        # the fourth corner is that one again
+        if k == 2:
+            nxt = np.where(tri, el[:, 0], nxt)
+        if k == 3:
+            prev = np.where(tri, el[:, 1], prev)
+            cur = np.where(tri, el[:, 2], cur)
+            nxt = np.where(tri, el[:, 0], nxt)
+        u, v = p[nxt] - p[cur], p[prev] - p[cur]
+        cross = np.einsum("ij,ij->i", np.cross(u, v), normal)
+        scale = np.linalg.norm(u, axis=1) * np.linalg.norm(v, axis=1)
+        value = cross / np.maximum(scale, 1e-300)
+        value = np.where(tri, value / np.sin(np.pi / 3), value)
+        out = np.minimum(out, value)
+    return np.minimum(out, 1.0)
 
 
 def wave_speed(E=FABRIC_E, rho=FABRIC_RHO, nu=FABRIC_NU):

@@ -39,6 +39,9 @@ class FeatureProxy(Stateless):
 
     def onDocumentRestored(self, obj):
         self.add_properties(obj)
+        if FreeCAD.GuiUp:  # a file saved without the GUI has no view providers of ours
+            from ..gui.view_providers import attach_missing
+            attach_missing(obj)
 
 
 def add_property(obj, type_id, name, group, doc, default=None, read_only=False, hidden=False):

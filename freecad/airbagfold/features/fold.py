@@ -3,6 +3,9 @@
 Its result is a FEM mesh plus layered data, like BagMesh's. Editing the Base or any
 parameter recomputes it, and every Fold downstream after it, through FreeCAD's dependency
 graph. A failing fold goes into FreeCAD's error state with the reason; its Base is untouched.
+
+The fold line is LineSource when it is set (a sketch line, a straight edge, a datum line:
+moving it re-folds this fold and everything after it), else the typed Point and Direction.
 """
 import time
 
@@ -14,6 +17,7 @@ from ..core.fold import (DEFAULT_BEND_RESOLUTION, DEFAULT_CLEARANCE, SENSES, SID
 from ..core.report import layer_count
 from ..core.geometry import element_areas
 from ..femmesh_convert import to_femmesh
+from . import fold_line
 from .base import FeatureProxy, LayeredMeshStore, add_property
 
 DEFAULT_WIDTH = 4.0  # mm
@@ -29,6 +33,10 @@ class Fold(FeatureProxy):
                      "A point of the fold line (its Z is ignored)")
         add_property(obj, "App::PropertyVector", "Direction", "Fold",
                      "Direction of the fold line in XY", FreeCAD.Vector(0, 1, 0))
+        # Added in 0.2: documents of 0.1 get it, empty, on restore.
+        add_property(obj, "App::PropertyLinkSubGlobal", "LineSource", "Fold",
+                     "Geometry the fold line follows (a sketch line, a straight edge, a datum "
+                     "line); when set, it gives Point and Direction")
         add_property(obj, "App::PropertyLength", "Width", "Fold",
                      "Distance between the two innermost layers that face each other after "
                      "the fold", DEFAULT_WIDTH)
@@ -48,6 +56,10 @@ class Fold(FeatureProxy):
         add_property(obj, "App::PropertyLength", "Clearance", "Fold",
                      "Least distance kept between layers that do not touch on the fabric",
                      DEFAULT_CLEARANCE)
+        if add_property(obj, "App::PropertyBool", "Relax", "Fold",
+                        "Relax the strained fabric (transient patches) on its layers by least "
+                        "squares: less strain, a little more time"):
+            obj.Relax = True
         LayeredMeshStore.add_property(obj)
         add_property(obj, "App::PropertyFloat", "AreaChange", "Result",
                      "Fabric area change against the unfolded bag, percent", read_only=True)
@@ -62,6 +74,12 @@ class Fold(FeatureProxy):
         add_property(obj, "App::PropertyInteger", "ElementCount", "Result", "Shell elements",
                      read_only=True)
 
+    def onDocumentRestored(self, obj):
+        super().onDocumentRestored(obj)
+        # Saved without a result (it failed, or was never recomputed): a recompute shows why.
+        if LayeredMeshStore.load(obj) is None:
+            obj.touch()
+
     def bag(self, obj):
         """What this result covers in the 3D view (the view provider hides it)."""
         return obj.Base
@@ -71,9 +89,24 @@ class Fold(FeatureProxy):
                         direction=(obj.Direction.x, obj.Direction.y),
                         width=float(obj.Width.Value), side=obj.Side, sense=obj.Sense,
                         bend_resolution=int(obj.BendResolution),
-                        clearance=float(obj.Clearance.Value))
+                        clearance=float(obj.Clearance.Value), relax=bool(obj.Relax))
+
+    def follow_line_source(self, obj):
+        """Take Point and Direction from LineSource, if set (no change when they agree)."""
+        source = obj.LineSource
+        if not source:
+            return
+        try:
+            point, direction = fold_line.resolve(source[0], source[1])
+        except AirbagFoldError as exc:
+            raise AirbagFoldError(f"{obj.Label}: {exc}") from None
+        if (point - obj.Point).Length > 1e-9:
+            obj.Point = point
+        if (direction - obj.Direction).Length > 1e-12:
+            obj.Direction = direction
 
     def execute(self, obj):
+        self.follow_line_source(obj)
         if obj.Base is None:
             raise AirbagFoldError(f"{obj.Label}: no Base mesh is linked")
         base = LayeredMeshStore.load(obj.Base)

@@ -5,6 +5,7 @@ import FreeCADGui
 
 from .. import icon_path
 from ..features.bag import Bag
+from . import selection
 
 
 def _selected():
@@ -99,6 +100,62 @@ class MeshBag:
             _report_invalid(_new_objects(doc, before))
 
 
+class FoldMesh:
+    """A Fold after the selected BagMesh, Fold or Coarsen, then its task panel. The fold line
+    is the sketch line, straight edge or datum line selected with it, else a line along Y
+    through the middle of the mesh (the panel changes it). The fold is created in the
+    transaction that the panel's OK commits and Cancel aborts."""
+
+    def GetResources(self):
+        return {"Pixmap": icon_path("AirbagFold_Fold"),
+                "MenuText": "Fold",
+                "ToolTip": "Fold the selected BagMesh, Fold or Coarsen.\n"
+                           "Select a sketch line, straight edge or datum line too and the "
+                           "fold follows it."}
+
+    def IsActive(self):
+        return (bool(FreeCAD.ActiveDocument) and not FreeCADGui.Control.activeDialog()
+                and selection.selected_mesh() is not None)
+
+    def Activated(self):
+        base = selection.selected_mesh()
+        doc = base.Document
+        line = selection.selected_line()
+        if line is not None:
+            where = f"line=({_ref(line[0])}, {line[1]!r})"
+        else:
+            where = "point=({:g}, {:g}), direction=(0, 1)".format(*_middle_of(base))
+        before = set(o.Name for o in doc.Objects)
+        shown = {o.Name: o.ViewObject.Visibility for o in doc.Objects
+                 if getattr(o, "ViewObject", None) is not None}
+        doc.openTransaction("Fold")
+        try:
+            FreeCADGui.doCommand("from freecad.airbagfold import api")
+            FreeCADGui.doCommand(f"fold = api.add_fold({_ref(base)}, {where})")
+            FreeCADGui.doCommand(f"App.getDocument({doc.Name!r}).recompute()")
+        except Exception as error:  # whatever the API raised: the user sees it, doc unchanged
+            doc.abortTransaction()
+            FreeCAD.Console.PrintError(f"Fold: {error}\n")
+            return
+        fold = _new_objects(doc, before)[0]
+        # The panel joins the open transaction; its OK commits it, Cancel aborts it and
+        # shows again what was shown before the fold hid it.
+        FreeCADGui.getDocument(doc.Name).setEdit(fold.Name, 0)
+        from .fold_panel import FoldTaskPanel
+        if FoldTaskPanel.active is not None:
+            FoldTaskPanel.active.visibility.update(shown)
+
+
+def _middle_of(mesh_obj):
+    from ..features.base import LayeredMeshStore
+    mesh = LayeredMeshStore.load(mesh_obj)
+    if mesh is None:
+        return 0.0, 0.0
+    lo, hi = mesh.positions.min(axis=0), mesh.positions.max(axis=0)
+    return round(float(lo[0] + hi[0]) / 2, 3), round(float(lo[1] + hi[1]) / 2, 3)
+
+
 FreeCADGui.addCommand("AirbagFold_BagFromSketch", BagFromSketch())
 FreeCADGui.addCommand("AirbagFold_MeshBag", MeshBag())
-COMMANDS = ["AirbagFold_BagFromSketch", "AirbagFold_MeshBag"]
+FreeCADGui.addCommand("AirbagFold_Fold", FoldMesh())
+COMMANDS = ["AirbagFold_BagFromSketch", "AirbagFold_MeshBag", "AirbagFold_Fold"]

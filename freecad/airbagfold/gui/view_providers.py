@@ -5,8 +5,12 @@ Module and class names are stored in saved documents: never rename them.
 import FreeCAD
 import FreeCADGui
 
+from PySide import QtCore
+
 from .. import icon_path
-from ..features.base import Stateless
+from ..core.layered_mesh import KIND_BEND, KIND_TRANSIENT
+from ..features.base import LayeredMeshStore, Stateless
+from ..render import BEND_TINT, PART_COLOURS, TRANSIENT_TINT
 
 # FEM's mesh display modes, most readable first: element edges, no node dots (which
 # clutter a fine mesh); names may differ between FreeCAD releases.
@@ -54,12 +58,23 @@ class ViewProviderBag(ViewProviderProxy):
 
 class ViewProviderBagMesh(ViewProviderProxy):
     """BagMesh: FEM's C++ mesh view provider draws it; this proxy replaces FEM's Gmsh one,
-    whose task panel would re-mesh with settings this feature drives itself."""
+    whose task panel would re-mesh with settings this feature drives itself. Elements are
+    coloured by part (top panel, bottom panel, rim) with bends and transient patches tinted,
+    as in the report's pictures."""
 
     ICON = "AirbagFold_BagMesh"
 
+    def attach(self, vobj):
+        super().attach(vobj)
+        _colour_later(vobj.Object)  # element colours are not saved: set them on restore
+
     def claimChildren(self):
         return []
+
+    def updateData(self, obj, prop):
+        # FEM's own view provider rebuilds the mesh after this call: colour it afterwards.
+        if prop == "FemMesh":
+            _colour_later(obj)
 
     def setEdit(self, vobj, mode=0):
         return False
@@ -73,18 +88,120 @@ class ViewProviderBagMesh(ViewProviderProxy):
     def onChanged(self, vobj, prop):
         # Showing the mesh hides the bag it covers.
         if prop == "Visibility" and vobj.Visibility and not _loading(vobj.Object):
-            _hide(_bag_of(vobj.Object))
+            for upstream in _upstream_of(vobj.Object):
+                _hide(upstream)
 
 
 class ViewProviderFold(ViewProviderBagMesh):
-    """Fold result: drawn by FEM's mesh view provider; showing it hides its Base."""
+    """Fold result: drawn by FEM's mesh view provider; showing it hides every earlier
+    result. Double-click (or Edit) opens the fold task panel; a failed fold shows an error
+    icon besides FreeCAD's own error mark."""
 
     ICON = "AirbagFold_Fold"
+    ERROR_ICON = "AirbagFold_FoldError"
+    # Other results reuse this view provider (Coarsen): the fold panel is for folds only.
+    PANEL_TYPE = "AirbagFold::Fold"
+
+    def _has_panel(self, obj):
+        return getattr(getattr(obj, "Proxy", None), "Type", None) == self.PANEL_TYPE
+
+    def getIcon(self):
+        obj = getattr(self, "Object", None)
+        if obj is not None and "Invalid" in obj.State and self._has_panel(obj):
+            return icon_path(self.ERROR_ICON)
+        return icon_path(self.ICON)
+
+    def updateData(self, obj, prop):
+        super().updateData(obj, prop)
+        if prop == "FemMesh":
+            refresh_icon(obj)
+
+    def setEdit(self, vobj, mode=0):
+        if not self._has_panel(vobj.Object):
+            return super().setEdit(vobj, mode)
+        if mode != 0:
+            return None  # FreeCAD's own modes (transform, ...)
+        from .fold_panel import FoldTaskPanel
+        FreeCADGui.Control.showDialog(FoldTaskPanel(vobj.Object))
+        return True
+
+    def unsetEdit(self, vobj, mode=0):
+        if not self._has_panel(vobj.Object):
+            return super().unsetEdit(vobj, mode)
+        if mode != 0:
+            return None
+        FreeCADGui.Control.closeDialog()
+        return True
+
+    def doubleClicked(self, vobj):
+        if not self._has_panel(vobj.Object):
+            return super().doubleClicked(vobj)
+        if FreeCADGui.Control.activeDialog():
+            return True  # another panel is open: leave it be
+        FreeCADGui.ActiveDocument.setEdit(vobj.Object.Name, 0)
+        return True
+
+
+def refresh_icon(obj):
+    """Have the tree ask for the icon again (a fold's icon shows its error state)."""
+    vobj = getattr(obj, "ViewObject", None)
+    if vobj is not None and hasattr(vobj, "signalChangeIcon"):
+        vobj.signalChangeIcon()
 
 
 def _bag_of(mesh):
     proxy = getattr(mesh, "Proxy", None)
     return proxy.bag(mesh) if hasattr(proxy, "bag") else None
+
+
+def _upstream_of(mesh):
+    """The results a mesh feature covers: its Base, that one's Base, ... down to the Bag."""
+    chain, seen = [], {mesh.Name}
+    current = _bag_of(mesh)
+    while current is not None and current.Name not in seen:
+        chain.append(current)
+        seen.add(current.Name)
+        current = _bag_of(current)
+    return chain
+
+
+def element_colours(mesh):
+    """{element id: (r, g, b)} of a layered mesh: colour by part, bends and transient
+    patches tinted (FemMesh element ids are 1-based in array order)."""
+    colours = {}
+    kind, part = mesh.kind.tolist(), mesh.part.tolist()
+    for eid, (k, p) in enumerate(zip(kind, part), start=1):
+        if k == KIND_BEND:
+            colours[eid] = BEND_TINT
+        elif k == KIND_TRANSIENT:
+            colours[eid] = TRANSIENT_TINT
+        else:
+            colours[eid] = PART_COLOURS.get(p, MESH_COLOUR)
+    return colours
+
+
+def apply_part_colours(obj):
+    """Colour the mesh feature's elements by part; no-op without a mesh or a view."""
+    vobj = getattr(obj, "ViewObject", None)
+    # FEM's mesh view provider takes ElementColor (but cannot read it back: no hasattr)
+    if vobj is None or not vobj.isDerivedFrom("FemGui::ViewProviderFemMesh"):
+        return
+    mesh = LayeredMeshStore.load(obj)
+    if mesh is None or mesh.n_elements != obj.FemMesh.FaceCount:
+        return
+    vobj.ElementColor = element_colours(mesh)
+
+
+def _colour_later(obj):
+    doc_name, name = obj.Document.Name, obj.Name
+
+    def colour():
+        doc = FreeCAD.listDocuments().get(doc_name)
+        target = doc.getObject(name) if doc is not None else None
+        if target is not None:
+            apply_part_colours(target)
+
+    QtCore.QTimer.singleShot(0, colour)
 
 
 def _loading(obj):
@@ -96,6 +213,24 @@ def _loading(obj):
 def _hide(obj):
     if obj is not None and getattr(obj, "ViewObject", None) is not None:
         obj.ViewObject.Visibility = False
+
+
+KINDS = {"AirbagFold::Bag": "Bag", "AirbagFold::BagMesh": "BagMesh", "AirbagFold::Fold": "Fold",
+         "AirbagFold::Coarsen": "Coarsen", "AirbagFold::Check": "Check"}
+
+
+def attach_missing(obj):
+    """Give a restored object its view provider if the file brought none (a document saved
+    without the GUI): FreeCAD then made a plain one."""
+    vobj = getattr(obj, "ViewObject", None)
+    kind = KINDS.get(getattr(getattr(obj, "Proxy", None), "Type", None))
+    if vobj is None or not kind or getattr(vobj, "Proxy", None):
+        return
+    if kind in ("Coarsen", "Check"):  # their view providers live with their commands
+        from . import coarsen_check_commands
+        coarsen_check_commands.attach(obj, kind)
+    else:
+        attach(obj, kind)
 
 
 def attach(obj, kind):
@@ -114,6 +249,7 @@ def attach(obj, kind):
         if mode:
             vobj.DisplayMode = mode
         vobj.ShapeColor = MESH_COLOUR
-        _hide(_bag_of(obj))
+        for upstream in _upstream_of(obj):
+            _hide(upstream)
     else:
         raise ValueError(f"unknown view provider kind {kind!r}")

@@ -1,78 +1,130 @@
-"""LS-DYNA keyword deck of a layered mesh: nodes, shells, parts and reference geometry.
+"""LS-DYNA keyword deck of a layered mesh: nodes, shells, parts, fabric, reference geometry.
 
-Standard fixed-width fields: *NODE and *AIRBAG_REFERENCE_GEOMETRY as I8, 3E16, 2F8;
-*ELEMENT_SHELL as I8 x 6 (a triangle repeats n3 as n4); *PART as A70 then I10 fields.
-Ids are 1-based in mesh order, so node i of the mesh is id i + 1 (plus an offset).
+Standard (not long) fixed-width fields: *NODE and *AIRBAG_REFERENCE_GEOMETRY as I8, 3E16,
+2F8; *ELEMENT_SHELL as I8 x 6 (a triangle repeats n3 as n4); *PART, *SECTION_SHELL,
+*MAT_FABRIC and *SET_PART in 10-character fields.  Every part of the bag shares one
+section (membrane, ELFORM 9), one *MAT_FABRIC and one part set, the set the inflation deck
+(lsdyna_inflation.py) inflates.  An id too large for its field is an error.
 """
-import numpy as np
-
-from ..core.errors import AirbagFoldError
-from ..core.layered_mesh import PART_NAMES
 from .atomic import atomic_write
+from .fields import REAL, check_ids, floats, ints, real, table
+from .numbering import number
+from .options import ExportOptions
 
-PART_IDS = {code: code for code in PART_NAMES}   # part code -> *PART id
+SOLVER = "LS-DYNA"
+MEMBRANE_ELFORM = 9      # Belytschko-Wong-Chiang membrane, the usual airbag fabric shell
 
 
-def _real16(values):
-    """Format floats in 16-character fields, keeping 9 significant digits."""
+def _fields10(*values):
+    """A card of 10-character fields: ints as I10, floats fitted, None blank."""
     out = []
     for v in values:
-        text = f"{v:16.9g}"
-        if len(text) > 16:                      # e.g. 1e+100: no fixed-width form exists
-            raise AirbagFoldError(f"value {v!r} does not fit a 16-character LS-DYNA field")
-        out.append(text)
+        if v is None:
+            out.append(" " * 10)
+        elif isinstance(v, int):
+            out.append(f"{v:10d}")
+        else:
+            out.append(real(v, 10))
+    return "".join(out)
+
+
+def ids(options):
+    """Section, material and part-set ids of the deck (one each)."""
+    base = options.part_offset + 1
+    return {"section": base, "material": base, "part_set": base}
+
+
+def _parts(numbered):
+    o = numbered.options
+    n = ids(o)
+    out = []
+    for pid, name in numbered.parts:
+        out += ["*PART", "$# title", name[:70],
+                "$#     pid     secid       mid     eosid      hgid      grav    adpopt      tmid",
+                _fields10(pid, n["section"], n["material"], 0, 0, 0, 0, 0)]
+    t = o.length(o.thickness)
+    out += ["*SECTION_SHELL",
+            "$#   secid    elform      shrf       nip     propt   qr/irid     icomp     setyp",
+            _fields10(n["section"], MEMBRANE_ELFORM, 1.0, 1, 1.0, 0, 0, 1),
+            "$#      t1        t2        t3        t4      nloc     marea      idof    edgset",
+            _fields10(t, t, t, t)]
+    e, rho = o.stress(o.young), o.mass_density(o.density)
+    g = e / (2.0 * (1.0 + o.poisson))
+    out += ["*MAT_FABRIC",
+            "$#     mid        ro        ea        eb        ec      prba      prca      prcb",
+            _fields10(n["material"], rho, e, e, None, o.poisson, None, None),
+            "$#     gab       gbc       gca       cse        el       prl    lratio      damp",
+            _fields10(g, None, None, 0.0, None, None, None, None),
+            "$#    aopt       flc       fac       ela      lnrc      form     fvopt    tsrfac",
+            _fields10(0.0, None, None, None, None, 0, None, None),
+            "$#  rgbrth     a0ref        a1        a2        a3        x0        x1",
+            "",
+            "$#      v1        v2        v3        d1        d2        d3      beta    isrefg",
+            ""]
+    pids = [pid for pid, _ in numbered.parts]
+    out += ["*SET_PART", "$#     sid       da1       da2       da3       da4    solver",
+            _fields10(n["part_set"], 0.0, 0.0, 0.0, 0.0)]
+    for k in range(0, len(pids), 8):
+        out.append(_fields10(*pids[k:k + 8]))
     return out
 
 
-def _check_id(value, width, what):
-    if value >= 10 ** width:
-        raise AirbagFoldError(
-            f"{what} id {value} does not fit the {width}-character LS-DYNA field")
+def _node_table(node_ids, xyz, with_constraints=True):
+    fmt = "%8d" + REAL[16] * 3 + ("       0       0" if with_constraints else "")
+    return table(fmt, [ints(node_ids), floats(xyz)])
 
 
-def _node_lines(ids, xyz):
-    lines = []
-    for nid, (x, y, z) in zip(ids, xyz):
-        fx, fy, fz = _real16((x, y, z))
-        lines.append(f"{nid:8d}{fx}{fy}{fz}       0       0")
-    return lines
-
-
-def keyword_deck(mesh, title="Airbag Fold bag", node_offset=0, element_offset=0):
-    """The deck as a string."""
-    n, m = mesh.n_nodes, mesh.n_elements
-    node_ids = np.arange(1, n + 1) + node_offset
-    elem_ids = np.arange(1, m + 1) + element_offset
-    if n:
-        _check_id(int(node_ids[-1]), 8, "node")
-    if m:
-        _check_id(int(elem_ids[-1]), 8, "element")
-    conn = mesh.elements.copy()
-    tri = conn[:, 3] < 0
-    conn[tri, 3] = conn[tri, 2]
-    conn = conn + 1 + node_offset
-
-    out = ["*KEYWORD", "*TITLE", title[:80]]
-    for code, name in PART_NAMES.items():
-        out += ["*PART", "$# title", name,
-                "$#     pid     secid       mid     eosid      hgid      grav    adpopt      tmid",
-                f"{PART_IDS[code]:10d}{1:10d}{1:10d}{0:10d}{0:10d}{0:10d}{0:10d}{0:10d}"]
+def mesh_keywords(numbered):
+    """The keywords of the mesh include, without *KEYWORD / *END."""
+    check_ids(numbered.node_ids, 8, "node", SOLVER)
+    check_ids(numbered.element_ids, 8, "element", SOLVER)
+    check_ids([pid for pid, _ in numbered.parts], 8, "part", SOLVER)
+    o = numbered.options
+    out = ["$ Airbag Fold mesh: %d nodes, %d shells; units %s" % (
+        numbered.n_nodes, numbered.n_elements, ", ".join(o.units))]
+    out += _parts(numbered)
     out += ["*NODE", "$#   nid               x               y               z      tc      rc"]
-    out += _node_lines(node_ids, mesh.positions)
+    out += _node_table(numbered.node_ids, numbered.positions)
     out += ["*ELEMENT_SHELL", "$#   eid     pid      n1      n2      n3      n4"]
-    pids = np.vectorize(PART_IDS.get)(mesh.part) if m else np.zeros(0, dtype=int)
-    out += [f"{e:8d}{p:8d}{a:8d}{b:8d}{c:8d}{d:8d}"
-            for e, p, (a, b, c, d) in zip(elem_ids, pids, conn)]
+    out += table("%8d" * 6, [ints(numbered.element_ids), ints(numbered.part_ids),
+                             ints(numbered.connectivity)])
     out += ["*AIRBAG_REFERENCE_GEOMETRY",
             "$#   nid               x               y               z"]
-    out += [line[:56] for line in _node_lines(node_ids, mesh.reference)]
+    out += _node_table(numbered.node_ids, numbered.reference, with_constraints=False)
+    return out
+
+
+def deck_text(numbered):
+    """The whole deck: the mesh include, with the inflation set-up when asked for."""
+    o = numbered.options
+    out = ["*KEYWORD", "*TITLE", o.title[:80]]
+    if o.inflation:
+        from .lsdyna_inflation import inflation_keywords
+        out += inflation_keywords(numbered, ids(o))
+    out += mesh_keywords(numbered)
     out += ["*END"]
     return "\n".join(out) + "\n"
 
 
-def write_keyword(mesh, path, **options):
-    """Write the deck to `path` atomically (no half-written file on failure)."""
-    text = keyword_deck(mesh, **options)
+def keyword_deck(mesh, title=None, node_offset=None, element_offset=None, options=None,
+                 **values):
+    """The deck of a LayeredMesh as a string; options as ExportOptions fields."""
+    options = ExportOptions.of(options, title=title, node_offset=node_offset,
+                               element_offset=element_offset, **values)
+    return deck_text(number(mesh, options))
+
+
+def write(mesh, path, options):
+    """Write the deck of `mesh` to `path` atomically (no half-written file on failure)."""
+    text = deck_text(number(mesh, options))
+    with atomic_write(path) as handle:
+        handle.write(text)
+    return path
+
+
+def write_keyword(mesh, path, **values):
+    """Write the deck to `path` atomically; keyword options as in keyword_deck."""
+    text = keyword_deck(mesh, **values)
     with atomic_write(path) as handle:
         handle.write(text)
     return path

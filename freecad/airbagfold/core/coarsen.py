@@ -1,0 +1,605 @@
+"""Coarsening of a folded bag's mesh: remove the refinement a fold leaves where it is not
+needed (slivers next to the fold's conforming cut, dense nodes along bends) while keeping
+geometry, fabric metric and topology.
+
+The one operation is the merge of a node a into a neighbour b of one of its elements (an
+edge or a quad diagonal): every element of a takes b instead, with b's position and b's
+reference position.  Kept nodes never move and their reference never changes, so the
+reference geometry stays exact and the node clearance between layers can only grow.
+Elements holding both a and b shrink: a triangle or a quad split along a-b vanishes, a
+quad with a-b as a side becomes a triangle.  After the merges, pairs of triangles that
+form a good planar quad are joined again, so a quad mesh stays quad-dominant: the result
+has no more triangles than its input.
+
+A merge is accepted only if its new elements
+- keep the fabric metric: the star's area error against its reference area changes by at
+  most 1e-4 of the star's reference area and no side strain grows (merges inside a flat
+  layer and along a bend's chord lines change nothing, since a fold maps both
+  isometrically; merges across chord lines would shorten the chord by 1 - cos of half
+  the chord angle, 7.6 % at 4 rows per half turn, so bend rows are kept);
+- stay within the geometric tolerance of the input surface (the removed node's distance to
+  the new elements), keep their normals, turn no more than 180 / bend_rows degrees against
+  each other where they meet at the kept node, and keep or improve the star's worst shape
+  (characteristic length; aspect ratio, warpage and scaled Jacobian unless within good
+  limits) with sides no longer than 1.5 x the target;
+- keep feature lines: a node where elements of different part or kind meet (the rim seam,
+  bend and transient-patch borders) only slides along its line to a node on the same line.
+
+Merges are worked in passes of independent sets (stars that share no node), chosen by
+priority (shortest reference edge first) and vectorised over all candidates; the edges of
+the changed elements are recounted after each pass and a merge that would leave an edge
+open, over-shared or flipped is undone.  Only the neighbourhoods that changed are tested
+again in the next pass.  Before the merges, strips of thin quads collapse whole
+(strip_collapse), which single merges cannot do without making triangles.  A result that intersects itself is coarsened again with the
+offending elements' nodes (and the ring around them) held.  OpenMesh's decimater
+collapses edges one at a time through a heap and turns a collapsed quad side into a
+triangle without a way back, and it knows nothing of reference positions or feature
+lines; this numpy version keeps those rules and tests all candidates of a pass at once.
+"""
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import AirbagFoldError
+from .geometry import element_areas, element_normals, element_side_lengths
+from .intersect import closest_points_on_triangles, self_intersections
+from .layered_mesh import LayeredMesh
+from .quality import aspect_ratio, characteristic_length, scaled_jacobian, warpage_deg
+from .strip_collapse import ring_merges, strip_rings
+from .topology import directed_edges
+
+DEFAULT_BEND_ROWS = 4          # rows per half turn kept in a bend (the fold's default)
+DEFAULT_TOLERANCE = 0.05       # mm, distance of the coarse surface from the input
+MAX_SIDE_FACTOR = 1.5          # longest side of a new element, in target sizes
+CANDIDATE_FACTOR = 0.6         # merge only edges shorter than this many target sizes
+METRIC_RTOL = 1e-4             # area change allowed per merge, of the star's reference area
+NORMAL_COS = np.cos(np.radians(5.0))   # a new element keeps its normal within 5 degrees
+MAX_ASPECT = 3.0               # a merge may make aspect ratios up to this, or keep the worst
+MAX_WARPAGE = 1.0              # degrees, likewise for quad warpage
+MIN_JACOBIAN = 0.15            # likewise for the scaled Jacobian (no corner near 180 deg)
+MAX_PASSES = 60
+STRIP_FACTOR = 0.3             # strips narrower than this many target sizes collapse
+STRIP_PASSES = 4
+MAX_ATTEMPTS = 6               # coarsenings with more nodes held, after a penetration
+
+
+@dataclass(frozen=True)
+class CoarsenSpec:
+    target_size: float
+    bend_rows: int = DEFAULT_BEND_ROWS
+    tolerance: float = DEFAULT_TOLERANCE
+
+    def validate(self):
+        if not np.isfinite(self.target_size) or self.target_size <= 0:
+            raise AirbagFoldError(f"target element size must be greater than 0 mm, got "
+                                  f"{self.target_size}")
+        if not isinstance(self.bend_rows, (int, np.integer)) or not 1 <= self.bend_rows <= 64:
+            raise AirbagFoldError(f"least element rows per bend must be a whole number from "
+                                  f"1 to 64, got {self.bend_rows!r}")
+        if not np.isfinite(self.tolerance) or self.tolerance <= 0:
+            raise AirbagFoldError(f"geometric tolerance must be greater than 0 mm, got "
+                                  f"{self.tolerance}")
+
+
+def _nodes4(el):
+    """Element nodes with a triangle's -1 replaced by its first node."""
+    return np.where(el >= 0, el, el[:, :1])
+
+
+def _cyclic(el):
+    """Element nodes as 4 columns with a triangle's third node repeated (cyclic order)."""
+    out = el.copy()
+    tri = out[:, 3] < 0
+    out[tri, 3] = out[tri, 2]
+    return out
+
+
+def _shrink(el4):
+    """Rows of 4 cyclic nodes with repeats -> (elements (k, 4) with -1 for triangles,
+    keep mask).  Adjacent repeats collapse; a row with fewer than 3 distinct nodes, or
+    with a node repeated across a diagonal, vanishes."""
+    nxt = np.roll(el4, -1, axis=1)
+    same_next = el4 == nxt
+    distinct = 4 - same_next.sum(axis=1)
+    diagonal = (el4[:, 0] == el4[:, 2]) | (el4[:, 1] == el4[:, 3])
+    keep = (distinct >= 3) & ~(diagonal & (distinct == 4))
+    keep &= ~((distinct == 3) & diagonal)
+    out = np.full(el4.shape, -1, dtype=np.int64)
+    quad = keep & (distinct == 4)
+    out[quad] = el4[quad]
+    tri = np.flatnonzero(keep & (distinct == 3))
+    if len(tri):
+        rows = el4[tri]
+        mask = ~same_next[tri]
+        out[tri, :3] = rows[mask].reshape(-1, 3)
+    return out, keep
+
+
+def _node_features(elements, group, n_nodes):
+    """Per node: feature degree (feature edges at it) and a bit set of its groups.  A
+    feature edge separates elements of different groups (or is not shared by two)."""
+    pairs, owner = directed_edges(elements)
+    lo, hi = np.minimum(pairs[:, 0], pairs[:, 1]), np.maximum(pairs[:, 0], pairs[:, 1])
+    key = lo * np.int64(n_nodes) + hi
+    uniq, inverse, counts = np.unique(key, return_inverse=True, return_counts=True)
+    gmin = np.full(len(uniq), np.iinfo(np.int64).max)
+    gmax = np.full(len(uniq), -1)
+    np.minimum.at(gmin, inverse, group[owner])
+    np.maximum.at(gmax, inverse, group[owner])
+    feature = (gmin != gmax) | (counts != 2)
+    ea, eb = uniq // n_nodes, uniq % n_nodes
+    degree = np.bincount(ea[feature], minlength=n_nodes) + np.bincount(eb[feature],
+                                                                       minlength=n_nodes)
+    bits = np.zeros(n_nodes, dtype=np.int64)
+    valid = elements >= 0
+    for col in range(4):
+        ok = valid[:, col]
+        np.bitwise_or.at(bits, elements[ok, col], np.int64(1) << (group[ok] % 63))
+    return degree, bits, uniq[feature]
+
+
+def _star_csr(elements, n_nodes):
+    """Elements at each node: (start, element ids sorted by node)."""
+    rows = np.repeat(np.arange(len(elements)), 4)
+    nodes = elements.ravel()
+    ok = nodes >= 0
+    rows, nodes = rows[ok], nodes[ok]
+    order = np.argsort(nodes, kind="stable")
+    start = np.zeros(n_nodes + 1, dtype=np.int64)
+    np.cumsum(np.bincount(nodes, minlength=n_nodes), out=start[1:])
+    return start, rows[order]
+
+
+def _element_metrics(pos, ref, el):
+    """Area error (A - A_ref), worst side strain, characteristic length, aspect ratio,
+    warpage and unit normals (current and reference) of elements."""
+    area, ref_area = element_areas(pos, el), element_areas(ref, el)
+    sides = element_side_lengths(pos, el)
+    ref_sides = element_side_lengths(ref, el)
+    strain = np.abs(sides - ref_sides) / np.maximum(ref_sides, 1e-300)
+    strain[el[:, 3] < 0, 3] = 0.0
+    return {"err": area - ref_area, "ref_area": ref_area, "strain": strain.max(axis=1),
+            "cl": characteristic_length(pos, el), "ar": aspect_ratio(pos, el),
+            "warp": _warpage(pos, el), "n": element_normals(pos, el),
+            "n_ref": element_normals(ref, el), "ref_side": ref_sides.max(axis=1),
+            "jac": scaled_jacobian(pos, el)}
+
+
+def _warpage(pos, el):
+    """Quad warpage (degrees), 0 where a split triangle is degenerate: a quad with three
+    nodes in a line is a sliver the aspect-ratio and length tests judge, and its split
+    normals are noise."""
+    warp = warpage_deg(pos, el)
+    quad = el[:, 3] >= 0
+    if quad.any():
+        q = el[quad]
+        c = pos[q]
+        areas = [np.linalg.norm(np.cross(c[:, (k + 1) % 4] - c[:, k], c[:, (k + 3) % 4] - c[:, k]),
+                                axis=1) for k in range(4)]
+        sides = np.linalg.norm(c - np.roll(c, -1, axis=1), axis=2).max(axis=1)
+        flat = np.min(areas, axis=0) < 1e-3 * sides ** 2
+        w = warp[quad]
+        w[flat] = 0.0
+        warp[quad] = w
+    return warp
+
+
+def _candidates(el, pos, ref, n_nodes, spec, frozen):
+    """(a, b) merge candidates along the sides and quad diagonals of the elements that
+    need it (shorter than half the target or of poor aspect ratio), shortest first."""
+    el = el[(~frozen[_nodes4(el)]).any(axis=1)]      # only where a node may merge
+    needy = ((characteristic_length(pos, el) < 0.5 * spec.target_size)
+             | (aspect_ratio(pos, el) > MAX_ASPECT))
+    el = el[needy]
+    tri = el[:, 3] < 0
+    c4 = _cyclic(el)
+    pairs = [c4[:, [k, (k + 1) % 4]] for k in range(4)]
+    quads = np.flatnonzero(~tri)
+    pairs += [el[quads][:, [0, 2]], el[quads][:, [1, 3]]]
+    ab = np.concatenate(pairs)
+    ab = ab[ab[:, 0] != ab[:, 1]]
+    ab = np.concatenate([ab, ab[:, ::-1]])
+    length = np.linalg.norm(ref[ab[:, 0]] - ref[ab[:, 1]], axis=1)
+    keep = (length < CANDIDATE_FACTOR * spec.target_size) & ~frozen[ab[:, 0]]
+    ab, length = ab[keep], length[keep]
+    key = ab[:, 0] * np.int64(n_nodes) + ab[:, 1]
+    _, first = np.unique(key, return_index=True)
+    ab, length = ab[first], length[first]
+    order = np.argsort(length, kind="stable")
+    return ab[order], length[order]
+
+
+def _check(pos, ref, el, cand, start, star, degree, bits, feature_keys, n_nodes, spec):
+    """Which candidate merges pass the metric, geometry, shape and feature tests (a dict
+    of boolean arrays, one per test), and the star of each (for the independent-set
+    choice and for applying the winners)."""
+    a, b = cand[:, 0], cand[:, 1]
+    count = start[a + 1] - start[a]
+    ci = np.repeat(np.arange(len(cand)), count)
+    offset = np.arange(len(ci)) - np.repeat(np.cumsum(count) - count, count)
+    e = star[start[a][ci] + offset]
+    old = _cyclic(el[e])
+    new4 = np.where(old == a[ci][:, None], b[ci][:, None], old)
+    new_el, alive = _shrink(new4)
+    tests = {}
+
+    # feature lines: a node on a feature line slides along it to a node on it
+    key = np.minimum(a, b) * np.int64(n_nodes) + np.maximum(a, b)
+    along = np.isin(key, feature_keys)
+    tests["feature"] = (degree[a] == 0) | (
+        (degree[a] == 2) & along & ((bits[a] & ~bits[b]) == 0))
+
+    live = np.flatnonzero(alive)
+    ne, nci = new_el[live], ci[live]
+    m_new = _element_metrics(pos, ref, ne)
+    star_el, star_of = np.unique(e, return_inverse=True)     # the old stars' elements once
+    metrics = _element_metrics(pos, ref, el[star_el])
+    m_old = {k: v[star_of] for k, v in metrics.items()}
+
+    def per_cand(values, where, how, init):
+        """Reduce values over each candidate's rows (where is sorted): reduceat over the
+        non-empty segments, far faster than ufunc.at."""
+        out = np.full(len(cand), init, dtype=float)
+        if len(where):
+            starts = np.flatnonzero(np.concatenate([[True], where[1:] != where[:-1]]))
+            out[where[starts]] = how.reduceat(np.asarray(values, dtype=float), starts)
+        return out
+
+    err_old = per_cand(m_old["err"], ci, np.add, 0.0)
+    err_new = per_cand(m_new["err"], nci, np.add, 0.0)
+    ref_old = per_cand(m_old["ref_area"], ci, np.add, 0.0)
+    tests["area"] = np.abs(err_new - err_old) <= METRIC_RTOL * ref_old + 1e-12
+    tests["strain"] = (per_cand(m_new["strain"], nci, np.maximum, 0.0)
+                       <= per_cand(m_old["strain"], ci, np.maximum, 0.0) + METRIC_RTOL)
+    # shape: the star's worst element does not get worse, no side beyond the limit
+    tests["length"] = (per_cand(m_new["cl"], nci, np.minimum, np.inf)
+                       >= per_cand(m_old["cl"], ci, np.minimum, np.inf) * (1 - 1e-9))
+    tests["aspect"] = (per_cand(m_new["ar"], nci, np.maximum, 0.0)
+                       <= np.maximum(per_cand(m_old["ar"], ci, np.maximum, 0.0), MAX_ASPECT))
+    tests["warpage"] = (per_cand(m_new["warp"], nci, np.maximum, 0.0)
+                        <= np.maximum(per_cand(m_old["warp"], ci, np.maximum, 0.0),
+                                      MAX_WARPAGE) + 1e-9)
+    tests["jacobian"] = (per_cand(m_new["jac"], nci, np.minimum, np.inf)
+                         >= np.minimum(per_cand(m_old["jac"], ci, np.minimum, np.inf),
+                                       MIN_JACOBIAN) - 1e-9)
+    tests["side"] = (per_cand(m_new["ref_side"], nci, np.maximum, 0.0)
+                     <= MAX_SIDE_FACTOR * spec.target_size)
+    # normals kept (current and reference): no element folds over or turns
+    turn = np.einsum("ij,ij->i", m_new["n"], m_old["n"][live])
+    turn_ref = np.einsum("ij,ij->i", m_new["n_ref"], m_old["n_ref"][live])
+    bad = (turn < NORMAL_COS) | (turn_ref < NORMAL_COS)
+    tests["normal"] = per_cand(bad.astype(float), nci, np.maximum, 0.0) == 0
+    # the new elements of a star turn no more than a bend row does
+    tests["rows"] = _star_turn_ok(m_new["n"], nci, len(cand), np.pi / spec.bend_rows)
+    # geometric tolerance: the removed node lies on the new surface
+    tests["tolerance"] = _distance_to_star(pos, ne, nci, a, len(cand)) <= spec.tolerance
+    nodes_of_star = np.where(old >= 0, old, old[:, :1])
+    return tests, ci, nodes_of_star, e, new_el, alive
+
+
+def _star_turn_ok(normals, nci, n_cand, limit):
+    """The largest angle between any two new elements of one star is below limit x 2 (a
+    star spans at most two rows of a bend)."""
+    if len(nci) == 0:
+        return np.ones(n_cand, dtype=bool)
+    mean = np.zeros((n_cand, 3))
+    np.add.at(mean, nci, normals)
+    mean /= np.maximum(np.linalg.norm(mean, axis=1), 1e-300)[:, None]
+    cos = np.einsum("ij,ij->i", normals, mean[nci])
+    worst = np.ones(n_cand)
+    np.minimum.at(worst, nci, cos)
+    return worst >= np.cos(limit) - 1e-9
+
+
+def _distance_to_star(pos, new_el, nci, a, n_cand):
+    """Least distance from each candidate's removed node to its new elements."""
+    out = np.full(n_cand, np.inf)
+    if len(new_el) == 0:
+        return out
+    quad = new_el[:, 3] >= 0
+    tris = np.concatenate([new_el[:, :3], new_el[quad][:, [0, 2, 3]]])
+    owner = np.concatenate([nci, nci[quad]])
+    x = pos[a[owner]].T
+    v = pos[tris].transpose(1, 2, 0)
+    q, _ = closest_points_on_triangles(x, v)
+    d = np.linalg.norm(q - x, axis=0)
+    np.minimum.at(out, owner, d)
+    return out
+
+
+def _independent(ok, ci, nodes_of_star, n_nodes):
+    """Winners among the passing candidates: each has the best priority (lowest index) at
+    every node of its star, so winners' stars share no node."""
+    idx = np.flatnonzero(ok)
+    if not len(idx):
+        return idx
+    rows = ok[ci]
+    owner = ci[rows]
+    nodes = nodes_of_star[rows]
+    best = np.full(n_nodes, np.iinfo(np.int64).max)
+    np.minimum.at(best, nodes.ravel(), np.repeat(owner, 4))
+    lost = np.zeros(len(ok), dtype=bool)
+    np.logical_or.at(lost, owner, (best[nodes] != owner[:, None]).any(axis=1))
+    return idx[~lost[idx]]
+
+
+def _bad_elements(el, n_nodes):
+    """Elements touching an edge that is not shared by exactly two elements in opposite
+    directions."""
+    pairs, owner = directed_edges(el)
+    lo, hi = np.minimum(pairs[:, 0], pairs[:, 1]), np.maximum(pairs[:, 0], pairs[:, 1])
+    und = lo * np.int64(n_nodes) + hi
+    _, inv_u, cnt_u = np.unique(und, return_inverse=True, return_counts=True)
+    _, inv_d, cnt_d = np.unique(pairs[:, 0] * np.int64(n_nodes) + pairs[:, 1],
+                                return_inverse=True, return_counts=True)
+    bad_half = (cnt_u[inv_u] != 2) | (cnt_d[inv_d] > 1)
+    bad = np.zeros(len(el), dtype=bool)
+    bad[owner[bad_half]] = True
+    return bad
+
+
+def _merge_pass(pos, ref, el, part, kind, spec, skip):
+    """One pass of independent merges of the nodes not in skip; returns the new elements,
+    parts, kinds and the nodes whose neighbourhood changed."""
+    n_nodes = len(pos)
+    none = np.zeros(n_nodes, dtype=bool)
+    group = part.astype(np.int64) * 8 + kind.astype(np.int64)
+    cand, _ = _candidates(el, pos, ref, n_nodes, spec, skip)
+    if not len(cand):
+        return el, part, kind, none
+    degree, bits, feature_keys = _node_features(el, group, n_nodes)
+    start, star = _star_csr(el, n_nodes)
+    tests, ci, nodes_of_star, e, new_el, alive = _check(
+        pos, ref, el, cand, start, star, degree, bits, feature_keys, n_nodes, spec)
+    ok = np.logical_and.reduce(list(tests.values()))
+    win = _independent(ok, ci, nodes_of_star, n_nodes)
+    for _ in range(4):          # undo merges that break the edge structure, then retry
+        if not len(win):
+            return el, part, kind, none
+        chosen = np.zeros(len(cand), dtype=bool)
+        chosen[win] = True
+        rows = chosen[ci]
+        out = el.copy()
+        keep = np.ones(len(el), dtype=bool)
+        changed = e[rows]
+        keep[changed[~alive[rows]]] = False
+        out[changed[alive[rows]]] = new_el[rows & alive]
+        out = out[keep]
+        bad = _bad_elements(out, n_nodes)
+        if not bad.any():
+            touched = np.zeros(n_nodes, dtype=bool)
+            touched[nodes_of_star[rows].ravel()] = True
+            return out, part[keep], kind[keep], touched
+        bad_nodes = np.zeros(n_nodes, dtype=bool)
+        corners = out[bad]
+        bad_nodes[corners[corners >= 0]] = True
+        star_bad = np.zeros(len(cand), dtype=bool)
+        np.logical_or.at(star_bad, ci, bad_nodes[nodes_of_star].any(axis=1))
+        win = win[~star_bad[win]]
+    return el, part, kind, none
+
+
+def _join_triangles(pos, ref, el, part, kind, tolerance):
+    """Join pairs of triangles sharing a side into a quad when both are of one part and
+    kind, the quad is convex, planar within the tolerance, and its aspect ratio and warpage
+    are good.  The shared side becomes the quad's 0-2 diagonal, which keeps the area as
+    the two triangles had it."""
+    n_nodes = len(pos)
+    tri = np.flatnonzero(el[:, 3] < 0)
+    if len(tri) < 2:
+        return el, part, kind
+    t = el[tri, :3]
+    sides = np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]])
+    opposite = np.concatenate([t[:, 2], t[:, 0], t[:, 1]])
+    owner = np.tile(np.arange(len(tri)), 3)
+    lo, hi = sides.min(axis=1), sides.max(axis=1)
+    key = lo * np.int64(n_nodes) + hi
+    order = np.argsort(key, kind="stable")
+    k = key[order]
+    same = np.flatnonzero(k[1:] == k[:-1])
+    if not len(same):
+        return el, part, kind
+    i, j = order[same], order[same + 1]
+    ti, tj = owner[i], owner[j]
+    ok = (part[tri[ti]] == part[tri[tj]]) & (kind[tri[ti]] == kind[tri[tj]]) & (ti != tj)
+    # ti runs p -> q -> o_i and tj q -> p -> o_j: their outline is p, o_j, q, o_i
+    p, q = sides[i, 0], sides[i, 1]
+    quad = np.stack([p, opposite[j], q, opposite[i]], axis=1)
+    ar = aspect_ratio(pos, quad)
+    warp = warpage_deg(pos, quad)
+    warp_ref = warpage_deg(ref, quad)
+    vec = np.cross(pos[quad[:, 2]] - pos[quad[:, 0]], pos[quad[:, 3]] - pos[quad[:, 1]])
+    # convex: both diagonals split the quad into same-oriented triangles
+    def oriented(a_, b_, c_):
+        return np.einsum("ij,ij->i", np.cross(pos[b_] - pos[a_], pos[c_] - pos[a_]), vec) > 0
+    convex = (oriented(quad[:, 0], quad[:, 1], quad[:, 2]) & oriented(quad[:, 0], quad[:, 2], quad[:, 3])
+              & oriented(quad[:, 1], quad[:, 2], quad[:, 3]) & oriented(quad[:, 1], quad[:, 3], quad[:, 0]))
+    ok &= convex & (ar <= 3.0) & (warp <= 1.0) & (warp_ref <= 1.0)
+    # a pair of triangles whose corners lie off the plane beyond the tolerance stays
+    diag_gap = np.abs(np.einsum("ij,ij->i", pos[quad[:, 3]] - pos[quad[:, 0]],
+                                vec / np.maximum(np.linalg.norm(vec, axis=1), 1e-300)[:, None]))
+    ok &= diag_gap <= tolerance
+    idx = np.flatnonzero(ok)
+    if not len(idx):
+        return el, part, kind
+    # each triangle joins once: the best (lowest aspect ratio) pair at both triangles
+    score = ar[idx]
+    order = np.argsort(score, kind="stable")
+    idx = idx[order]
+    rank = np.arange(len(idx))
+    best = np.full(len(tri), np.iinfo(np.int64).max)
+    np.minimum.at(best, ti[idx], rank)
+    np.minimum.at(best, tj[idx], rank)
+    win = idx[(best[ti[idx]] == rank) & (best[tj[idx]] == rank)]
+    out = el.copy()
+    out[tri[ti[win]]] = quad[win]
+    keep = np.ones(len(el), dtype=bool)
+    keep[tri[tj[win]]] = False
+    return out[keep], part[keep], kind[keep]
+
+
+def _strip_pass(pos, ref, el, part, kind, spec, frozen):
+    """Collapse the strips of thin quads (strip_collapse) whose collapse passes the same
+    metric, shape and feature tests as a single merge, all strips tested at once; returns
+    elements, parts, kinds and the number of strips collapsed."""
+    n = len(pos)
+    cl = characteristic_length(pos, el)
+    quad = el[:, 3] >= 0
+    sliver = quad & (aspect_ratio(pos, el) > MAX_ASPECT) & (cl < STRIP_FACTOR * spec.target_size)
+    if not sliver.any():
+        return el, part, kind, 0
+    rings, c4 = strip_rings(pos, ref, el, STRIP_FACTOR * spec.target_size, sliver, frozen)
+    if not rings:
+        return el, part, kind, 0
+    group = part.astype(np.int64) * 8 + kind.astype(np.int64)
+    degree, bits, feature_keys = _node_features(el, group, n)
+    start, star = _star_csr(el, n)
+    # candidates: each ring collapsed towards either side
+    rems, kepts, owners, ring_of = [], [], [], []
+    for r, (chain, k0) in enumerate(rings):
+        for keep_side in (0, 1):
+            merge = ring_merges(el, c4, chain, k0, keep_side)
+            rems.append(np.fromiter(merge.keys(), dtype=np.int64, count=len(merge)))
+            kepts.append(np.fromiter(merge.values(), dtype=np.int64, count=len(merge)))
+            owners.append(np.full(len(merge), len(ring_of)))
+            ring_of.append(r)
+    rem, kept, owner = np.concatenate(rems), np.concatenate(kepts), np.concatenate(owners)
+    n_cand = len(ring_of)
+    bad = np.zeros(n_cand, dtype=bool)
+    key = np.minimum(rem, kept) * np.int64(n) + np.maximum(rem, kept)
+    feature_ok = (degree[rem] == 0) | ((degree[rem] == 2) & np.isin(key, feature_keys)
+                                       & ((bits[rem] & ~bits[kept]) == 0))
+    np.logical_or.at(bad, owner, ~feature_ok | frozen[rem])
+    lookup = owner * np.int64(n) + rem
+    chain_key = owner * np.int64(n) + kept
+    order = np.argsort(lookup)
+    lookup, kept_sorted = lookup[order], kept[order]
+    np.logical_or.at(bad, owner, np.isin(chain_key, lookup))     # a kept node removed
+    # the affected elements of each candidate (the stars of its removed nodes), once each
+    count = start[rem + 1] - start[rem]
+    ci = np.repeat(owner, count)
+    offset = np.arange(len(ci)) - np.repeat(np.cumsum(count) - count, count)
+    e = star[np.repeat(start[rem], count) + offset]
+    pair = np.unique(ci * np.int64(len(el)) + e)
+    ci, e = pair // len(el), pair % len(el)
+    old = _cyclic(el[e])
+    probe = ci[:, None] * np.int64(n) + old
+    at = np.clip(np.searchsorted(lookup, probe), 0, len(lookup) - 1)
+    hit = lookup[at] == probe
+    new4 = np.where(hit, kept_sorted[at], old)
+    new_el, alive = _shrink(new4)
+    mo = _element_metrics(pos, ref, el[e])
+    mn = _element_metrics(pos, ref, new_el[alive])
+    nci = ci[alive]
+
+    def per(values, where, how, init):
+        out = np.full(n_cand, init, dtype=float)
+        if len(where):
+            starts = np.flatnonzero(np.concatenate([[True], where[1:] != where[:-1]]))
+            out[where[starts]] = how.reduceat(np.asarray(values, dtype=float), starts)
+        return out
+
+    ok = ~bad & (per(np.ones(len(nci)), nci, np.add, 0.0) > 0)
+    ok &= (np.abs(per(mn["err"], nci, np.add, 0.0) - per(mo["err"], ci, np.add, 0.0))
+           <= METRIC_RTOL * per(mo["ref_area"], ci, np.add, 0.0) + 1e-12)
+    ok &= per(mn["strain"], nci, np.maximum, 0.0) <= per(mo["strain"], ci, np.maximum, 0.0) + METRIC_RTOL
+    ok &= per(mn["cl"], nci, np.minimum, np.inf) >= per(mo["cl"], ci, np.minimum, np.inf) * (1 - 1e-9)
+    ok &= per(mn["ar"], nci, np.maximum, 0.0) <= np.maximum(per(mo["ar"], ci, np.maximum, 0.0), MAX_ASPECT)
+    ok &= (per(mn["jac"], nci, np.minimum, np.inf)
+           >= np.minimum(per(mo["jac"], ci, np.minimum, np.inf), MIN_JACOBIAN) - 1e-9)
+    ok &= (per(mn["warp"], nci, np.maximum, 0.0)
+           <= np.maximum(per(mo["warp"], ci, np.maximum, 0.0), MAX_WARPAGE) + 1e-9)
+    ok &= per(mn["ref_side"], nci, np.maximum, 0.0) <= MAX_SIDE_FACTOR * spec.target_size
+    # every new element faces as the element it replaces did, now and in the reference
+    turn = np.minimum(np.einsum("ij,ij->i", mn["n"], mo["n"][alive]),
+                      np.einsum("ij,ij->i", mn["n_ref"], mo["n_ref"][alive]))
+    ok &= per(turn, nci, np.minimum, 1.0) >= NORMAL_COS
+    # one side per ring, rings whose affected nodes are apart
+    taken = np.zeros(n, dtype=bool)
+    target = np.arange(n)
+    done, last_ring = 0, -1
+    starts = np.searchsorted(ci, np.arange(n_cand + 1))
+    for c in np.flatnonzero(ok):
+        if ring_of[c] == last_ring:
+            continue
+        nodes = np.unique(_nodes4(el[e[starts[c]:starts[c + 1]]]))
+        if taken[nodes].any():
+            continue
+        sel = owner == c
+        target[rem[sel]] = kept[sel]
+        taken[nodes] = True
+        last_ring = ring_of[c]
+        done += 1
+    if not done:
+        return el, part, kind, 0
+    new_el, keep = _shrink(target[_cyclic(el)])
+    new_el, new_part, new_kind = new_el[keep], part[keep], kind[keep]
+    if _bad_elements(new_el, n).any():        # a strip that breaks the edges: none at all
+        return el, part, kind, 0
+    return new_el, new_part, new_kind, done
+
+
+def _compact(pos, ref, el):
+    used = np.zeros(len(pos), dtype=bool)
+    used[el[el >= 0]] = True
+    new = -np.ones(len(pos), dtype=np.int64)
+    new[used] = np.arange(used.sum())
+    return pos[used], ref[used], np.where(el >= 0, new[np.maximum(el, 0)], -1), np.flatnonzero(used)
+
+
+def coarsen(mesh, spec, check_penetration=True):
+    """The coarsened LayeredMesh (a new object; `mesh` is not changed) and a dict of what
+    was done.  Kept nodes keep their index order; removed nodes are merged into neighbours.
+    With check_penetration, a result that intersects itself where its input did not is
+    coarsened again with the nodes of the offending elements held, and refused if it still
+    does."""
+    spec.validate()
+    if mesh.n_elements == 0:
+        raise AirbagFoldError("the mesh to coarsen has no elements")
+    frozen = np.zeros(mesh.n_nodes, dtype=bool)
+    if _bad_elements(mesh.elements, mesh.n_nodes).any():
+        raise AirbagFoldError("the mesh to coarsen is not closed and consistently oriented")
+    for attempt in range(MAX_ATTEMPTS):
+        el, part, kind = mesh.elements.copy(), mesh.part.copy(), mesh.kind.copy()
+        pos = mesh.positions
+        strips = 0
+        for _ in range(STRIP_PASSES):
+            el, part, kind, count = _strip_pass(pos, mesh.reference, el, part, kind, spec,
+                                                frozen)
+            strips += count
+            if not count:
+                break
+        # a candidate is tested again only when its neighbourhood changed: the nodes of
+        # the changed stars and the ring around them
+        dirty = np.ones(mesh.n_nodes, dtype=bool)
+        for passes in range(1, MAX_PASSES + 1):
+            el, part, kind, touched = _merge_pass(pos, mesh.reference, el, part,
+                                                  kind, spec, frozen | ~dirty)
+            if not touched.any():
+                break
+            ring = touched[np.where(el >= 0, el, el[:, :1])].any(axis=1)
+            dirty = np.zeros(mesh.n_nodes, dtype=bool)
+            dirty[el[ring][el[ring] >= 0]] = True
+        el, part, kind = _join_triangles(pos, mesh.reference, el, part, kind,
+                                         spec.tolerance)
+        pos, ref, el, nodes = _compact(pos, mesh.reference, el)
+        out = LayeredMesh(pos, ref, el, part, kind)
+        if not check_penetration:
+            break
+        pairs = self_intersections(out)
+        if not len(pairs):
+            break
+        # hold the offending elements' nodes and the ring around them, in input numbering
+        held = np.zeros(mesh.n_nodes, dtype=bool)
+        hit = out.elements[np.unique(pairs)]
+        held[nodes[hit[hit >= 0]]] = True
+        ring = held[_nodes4(mesh.elements)].any(axis=1)
+        frozen[mesh.elements[ring][mesh.elements[ring] >= 0]] = True
+    else:
+        raise AirbagFoldError(f"coarsening leaves {len(pairs)} intersecting element pairs "
+                              f"even with their nodes held; lower the target size")
+    info = {"merged_nodes": int(mesh.n_nodes - out.n_nodes), "passes": passes,
+            "strips": strips, "held_nodes": int(frozen.sum()),
+            "attempts": attempt + 1,
+            "elements_before": mesh.n_elements, "elements_after": out.n_elements}
+    return out, info

@@ -1,0 +1,108 @@
+"""Strip collapse: a strip of thin quads (a sliver column next to a conforming cut, or next
+to a mesh line) removed at once, so that the quads on both sides stay quads.
+
+A ring is a chain of element sides, each opposite the previous one in a quad: the short
+sides across a strip.  Collapsing every side of a ring together (each removed node merged
+into the node across the strip, on the side that stays) makes each quad of the strip
+vanish, and a triangle where the ring ends vanishes too; the elements beside the strip
+keep their node count.  A ring is traced while the side opposite is short; it must close
+or end in triangles, else the quad where it stops would become a triangle.
+"""
+import numpy as np
+
+
+
+def _side_table(el, n_nodes):
+    """Cyclic nodes (a triangle's first node repeated as its fourth), the undirected key of
+    every side (-1 for a triangle's missing fourth) and the element across every side
+    (-1 if none), as (m, 4) arrays."""
+    c4 = np.where(el[:, 3:4] >= 0, el, np.concatenate([el[:, :3], el[:, :1]], axis=1))
+    nxt = np.roll(c4, -1, axis=1)
+    tri = el[:, 3] < 0
+    nxt[tri, 2] = el[tri, 0]
+    key = np.minimum(c4, nxt) * np.int64(n_nodes) + np.maximum(c4, nxt)
+    key[tri, 3] = -1
+    flat = key.ravel()
+    order = np.argsort(flat, kind="stable")
+    k = flat[order]
+    across = np.full(flat.shape, -1, dtype=np.int64)
+    pair = np.flatnonzero((k[1:] == k[:-1]) & (k[1:] >= 0))
+    across[order[pair]] = order[pair + 1] // 4
+    across[order[pair + 1]] = order[pair] // 4
+    return c4, nxt, key, across.reshape(key.shape)
+
+
+def strip_rings(pos, ref, el, short, is_sliver, frozen):
+    """Rings to collapse: lists of (removed node, kept node) merges.  short: the reference
+    length below which a side counts as short; is_sliver: quads whose presence makes a ring
+    worth collapsing."""
+    n = len(pos)
+    c4, nxt, key, across = _side_table(el, n)
+    ref_len = np.linalg.norm(ref[nxt] - ref[c4], axis=2)
+    quad = el[:, 3] >= 0
+    used_el = np.zeros(len(el), dtype=bool)
+    rings = []
+    for start in np.flatnonzero(is_sliver & quad):
+        if used_el[start]:
+            continue
+        k0 = int(np.argmin(ref_len[start]))
+        if ref_len[start, (k0 + 2) % 4] > short:
+            continue
+        # walk both ways from the start quad's short side pair
+        chain, ok = [start], True
+        ends = []
+        for first_side in (k0, (k0 + 2) % 4):
+            e, k = start, first_side
+            while True:
+                other = int(across[e, k])
+                if other < 0 or other == start:
+                    ends.append("closed" if other == start else "open")
+                    break
+                if el[other, 3] < 0:
+                    ends.append(("triangle", other))
+                    break
+                ks = np.flatnonzero(key[other] == key[e, k])
+                if len(ks) != 1:
+                    ok = False
+                    break
+                opp = (int(ks[0]) + 2) % 4
+                if ref_len[other, opp] > short or used_el[other]:
+                    ends.append("long")
+                    break
+                chain.append(other)
+                e, k = other, opp
+                if len(chain) > 4 * len(el):
+                    ok = False
+                    break
+            if not ok or (ends and ends[-1] == "closed"):
+                break
+        if not ok or any(end in ("open", "long") for end in ends):
+            continue
+        rings.append((chain, k0))
+        used_el[chain] = True
+    return rings, c4
+
+
+def ring_merges(el, c4, chain, k0, keep_side):
+    """(removed, kept) node pairs collapsing the ring: in the start quad the short sides
+    are k0 and k0 + 2; keep_side 0 keeps the nodes of the long side k0 + 1 (the second
+    node of side k0), 1 those of side k0 + 3."""
+    start = chain[0]
+    q = c4[start]
+    a, b = q[k0], q[(k0 + 1) % 4]          # side k0 runs a -> b
+    kept, removed = (b, a) if keep_side == 0 else (a, b)
+    target = {int(removed): int(kept)}
+    # sweep the chain in order (from the start quad one way, then the other): in every
+    # quad the node beside a removed node along a long side is removed into the node
+    # beside the kept one
+    for _ in range(2):
+        for e in chain:
+            row = [int(x) for x in c4[e]]
+            for i in range(4):
+                x, y = row[i], row[(i + 1) % 4]
+                u, w = row[(i + 3) % 4], row[(i + 2) % 4]     # u beside x, w beside y
+                if target.get(x) == y and u not in target and w not in target and u != w:
+                    target[u] = w
+                elif target.get(y) == x and w not in target and u not in target and u != w:
+                    target[w] = u
+    return target

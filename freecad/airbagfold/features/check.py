@@ -1,0 +1,111 @@
+"""Check: the FE check of the mesh of its Base (a BagMesh, Fold or Coarsen) against its
+reference geometry, as read-only properties; the task panel shows them with a histogram
+and the view highlights the offending elements.
+
+The full report (a JSON string) and the offending element ids are kept in hidden
+properties, so a reopened document shows them without a recompute.
+"""
+import json
+import time
+
+import FreeCAD
+import numpy as np
+
+from ..core.check import CheckSpec, check_mesh
+from ..core.errors import AirbagFoldError
+from ..core.quality import FABRIC_E, FABRIC_NU, FABRIC_RHO
+from .base import FeatureProxy, LayeredMeshStore, add_property
+
+# (property, type, documentation, figure getter)
+RESULTS = (
+    ("AreaChange", "App::PropertyFloat", "Fabric area change against the reference, percent",
+     lambda f: f["area_change_percent"]),
+    ("StrainPanels", "App::PropertyFloat", "Largest edge strain of flat panel edges, percent",
+     lambda f: f["edge_strain"]["flat"]["max_percent"]),
+    ("StrainRim", "App::PropertyFloat", "Largest edge strain of rim edges, percent",
+     lambda f: f["edge_strain"]["rim"]["max_percent"]),
+    ("StrainBends", "App::PropertyFloat", "Largest edge strain of bend edges, percent",
+     lambda f: f["edge_strain"]["bend"]["max_percent"]),
+    ("StrainTransient", "App::PropertyFloat",
+     "Largest edge strain of transient-patch edges, percent",
+     lambda f: f["edge_strain"]["transient"]["max_percent"]),
+    ("SelfIntersections", "App::PropertyInteger", "Pairs of elements that intersect",
+     lambda f: f["self_intersections"]),
+    ("Clearance", "App::PropertyFloat",
+     "Least distance between nodes far apart on the fabric (mm; -1: no such pair)",
+     lambda f: f["clearance_mm"]),
+    ("MinCharacteristicLength", "App::PropertyFloat",
+     "Least characteristic length, area / longest side (mm)",
+     lambda f: f["quality"]["characteristic_length"]["min"]),
+    ("MaxAspectRatio", "App::PropertyFloat", "Largest aspect ratio",
+     lambda f: f["quality"]["aspect_ratio"]["max"]),
+    ("MaxWarpage", "App::PropertyFloat", "Largest quad warpage (deg)",
+     lambda f: f["quality"]["warpage_deg"]["max"]),
+    ("MinJacobian", "App::PropertyFloat", "Least scaled Jacobian",
+     lambda f: f["quality"]["jacobian"]["min"]),
+    ("MinTimeStep", "App::PropertyFloat", "Explicit shell time step, L / c (s)",
+     lambda f: f["min_time_step_s"]),
+    ("LayerCount", "App::PropertyInteger", "Distinct heights of flat layers",
+     lambda f: f["layers"]),
+    ("OffendingCount", "App::PropertyInteger", "Elements beyond a quality limit or "
+     "intersecting", lambda f: f["offending_elements"]),
+    ("ElementCount", "App::PropertyInteger", "Shell elements", lambda f: f["elements"]),
+    ("CheckSeconds", "App::PropertyFloat", "Time the last check took (s)",
+     lambda f: f["check_seconds"]),
+)
+
+
+class Check(FeatureProxy):
+    Type = "AirbagFold::Check"
+
+    def add_properties(self, obj):
+        add_property(obj, "App::PropertyLink", "Base", "Check",
+                     "The mesh to check: a BagMesh, Fold or Coarsen")
+        add_property(obj, "App::PropertyFloat", "YoungsModulus", "Fabric",
+                     "Young's modulus E of the fabric (MPa)", FABRIC_E)
+        add_property(obj, "App::PropertyFloat", "Density", "Fabric",
+                     "Density rho of the fabric (t/mm^3)", FABRIC_RHO)
+        add_property(obj, "App::PropertyFloat", "PoissonRatio", "Fabric",
+                     "Poisson's ratio nu of the fabric", FABRIC_NU)
+        add_property(obj, "App::PropertyLength", "ClearanceSeparation", "Check",
+                     "Nodes count for the clearance when their reference positions are "
+                     "farther apart than this (mm); 0: three element sizes", 0.0)
+        for name, kind, doc, _ in RESULTS:
+            add_property(obj, kind, name, "Result", doc, read_only=True)
+        add_property(obj, "App::PropertyVector", "Extent", "Result",
+                     "Size of the package along X, Y, Z (mm)", read_only=True)
+        add_property(obj, "App::PropertyString", "ReportJson", "Result",
+                     "The whole report (JSON)", read_only=True, hidden=True)
+        add_property(obj, "App::PropertyIntegerList", "OffendingElements", "Result",
+                     "Ids (1-based, as in the FEM mesh and the deck) of the offending "
+                     "elements", read_only=True, hidden=True)
+
+    def spec(self, obj):
+        return CheckSpec(E=float(obj.YoungsModulus), rho=float(obj.Density),
+                         nu=float(obj.PoissonRatio),
+                         clearance_separation=float(obj.ClearanceSeparation.Value))
+
+    def execute(self, obj):
+        if obj.Base is None:
+            raise AirbagFoldError(f"{obj.Label}: no Base mesh is linked")
+        mesh = LayeredMeshStore.load(obj.Base)
+        if mesh is None:
+            raise AirbagFoldError(f"{obj.Label}: the Base '{obj.Base.Label}' has no mesh")
+        started = time.perf_counter()
+        try:
+            figures, _, offending = check_mesh(mesh, self.spec(obj))
+        except AirbagFoldError as exc:
+            raise AirbagFoldError(f"{obj.Label}: {exc}") from None
+        figures["check_seconds"] = time.perf_counter() - started
+        for name, _, _, get in RESULTS:
+            value = get(figures)
+            setattr(obj, name, value if value is not None else -1)
+        obj.Extent = FreeCAD.Vector(*figures["extent_mm"])
+        obj.OffendingElements = (np.flatnonzero(offending) + 1).tolist()
+        obj.ReportJson = json.dumps(figures)
+
+
+def stored_report(obj):
+    """The report a Check object keeps (a dict), or None before its first recompute."""
+    text = getattr(obj, "ReportJson", "")
+    return json.loads(text) if text else None

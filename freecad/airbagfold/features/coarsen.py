@@ -1,0 +1,103 @@
+"""Coarsen: the mesh of its Base (a Fold, usually the last) with the refinement the folds
+left removed where it is not needed.
+
+Its result is a FEM mesh plus layered data, like a Fold's.  A TargetSize of 0 takes the
+element size of the BagMesh upstream.  A failing coarsening goes into FreeCAD's error
+state with the reason; its Base is untouched.
+"""
+import time
+
+import FreeCAD
+
+from ..core.coarsen import DEFAULT_BEND_ROWS, DEFAULT_TOLERANCE, CoarsenSpec, coarsen
+from ..core.errors import AirbagFoldError
+from ..core.geometry import element_areas
+from ..core.layered_mesh import KIND_RIM
+from ..core.quality import characteristic_length
+from ..core.report import layer_count
+from ..femmesh_convert import to_femmesh
+from .base import FeatureProxy, LayeredMeshStore, add_property
+
+
+def upstream_element_size(obj):
+    """ElementSize of the BagMesh at the start of obj's chain of Base links, or None."""
+    seen = set()
+    while obj is not None and obj.Name not in seen:
+        seen.add(obj.Name)
+        if hasattr(obj, "ElementSize") and not hasattr(obj, "Base"):
+            return float(obj.ElementSize.Value)
+        obj = getattr(obj, "Base", None)
+    return None
+
+
+class Coarsen(FeatureProxy):
+    Type = "AirbagFold::Coarsen"
+
+    def add_properties(self, obj):
+        add_property(obj, "App::PropertyLink", "Base", "Coarsen",
+                     "The mesh to coarsen: a Fold (usually the last)")
+        add_property(obj, "App::PropertyLength", "TargetSize", "Coarsen",
+                     "Target element size (mm); 0 takes the BagMesh's element size", 0.0)
+        if add_property(obj, "App::PropertyIntegerConstraint", "BendRows", "Coarsen",
+                        "Least element rows per half turn of a bend: elements meeting at a "
+                        "node may turn at most 180 deg / BendRows against each other"):
+            obj.BendRows = (DEFAULT_BEND_ROWS, 1, 64, 1)
+        add_property(obj, "App::PropertyLength", "Tolerance", "Coarsen",
+                     "Geometric tolerance: how far the coarse surface may lie from the input "
+                     "(mm)", DEFAULT_TOLERANCE)
+        LayeredMeshStore.add_property(obj)
+        for name, kind, doc in (
+                ("AreaChange", "App::PropertyFloat", "Fabric area change against the "
+                 "unfolded bag, percent"),
+                ("ElementsBefore", "App::PropertyInteger", "Shell elements of the Base"),
+                ("ElementCount", "App::PropertyInteger", "Shell elements after coarsening"),
+                ("NodeCount", "App::PropertyInteger", "Nodes after coarsening"),
+                ("MinCharacteristicLength", "App::PropertyFloat",
+                 "Least characteristic length (area / longest side) of panel elements, mm"),
+                ("LayerCount", "App::PropertyInteger", "Distinct heights of flat layers"),
+                ("Extent", "App::PropertyVector", "Size of the package along X, Y, Z (mm)"),
+                ("CoarsenSeconds", "App::PropertyFloat", "Time the last recompute took (s)")):
+            add_property(obj, kind, name, "Result", doc, read_only=True)
+
+    def bag(self, obj):
+        """What this result covers in the 3D view (the view provider hides it)."""
+        return obj.Base
+
+    def spec(self, obj):
+        size = float(obj.TargetSize.Value)
+        if size == 0:
+            size = upstream_element_size(obj.Base)
+            if size is None:
+                raise AirbagFoldError(f"{obj.Label}: TargetSize is 0 and no BagMesh upstream "
+                                      "gives an element size; set TargetSize")
+        return CoarsenSpec(target_size=size, bend_rows=int(obj.BendRows),
+                           tolerance=float(obj.Tolerance.Value))
+
+    def execute(self, obj):
+        if obj.Base is None:
+            raise AirbagFoldError(f"{obj.Label}: no Base mesh is linked")
+        base = LayeredMeshStore.load(obj.Base)
+        if base is None:
+            raise AirbagFoldError(f"{obj.Label}: the Base '{obj.Base.Label}' has no mesh")
+        started = time.perf_counter()
+        try:
+            mesh, _ = coarsen(base, self.spec(obj))
+        except AirbagFoldError as exc:
+            message = str(exc)
+            raise AirbagFoldError(message if message.startswith(obj.Label)
+                                  else f"{obj.Label}: {message}") from None
+        obj.CoarsenSeconds = time.perf_counter() - started
+        LayeredMeshStore.store(obj, mesh)
+        obj.FemMesh = to_femmesh(mesh)
+        area = element_areas(mesh.positions, mesh.elements).sum()
+        ref = element_areas(mesh.reference, mesh.elements).sum()
+        obj.AreaChange = float(100.0 * (area - ref) / ref)
+        obj.ElementsBefore = base.n_elements
+        obj.ElementCount = mesh.n_elements
+        obj.NodeCount = mesh.n_nodes
+        panels = mesh.kind != KIND_RIM     # the rim strip is one gap high by construction
+        cl = characteristic_length(mesh.positions, mesh.elements[panels])
+        obj.MinCharacteristicLength = float(cl.min()) if len(cl) else 0.0
+        obj.LayerCount = layer_count(mesh)
+        lo, hi = mesh.positions.min(axis=0), mesh.positions.max(axis=0)
+        obj.Extent = FreeCAD.Vector(*(hi - lo))

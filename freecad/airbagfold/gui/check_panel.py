@@ -1,0 +1,125 @@
+"""Task panel of a Check: its figures in a table, a histogram of element sizes and time
+steps (matplotlib, drawn off-screen to a PNG and shown in the panel), and the offending
+elements highlighted in the 3D view on the Base mesh."""
+import os
+import tempfile
+
+import FreeCADGui
+from PySide import QtCore, QtGui
+
+from ..core.check import element_figures
+from ..features.base import LayeredMeshStore
+from ..features.check import stored_report
+
+HIGHLIGHT = (1.0, 0.15, 0.1)     # offending elements in red on the fabric blue
+
+
+def table_rows(report):
+    """(figure, value) rows of the table, in the order an engineer reads them."""
+    q = report["quality"]
+    strain = report["edge_strain"]
+
+    def pct(v):
+        return "-" if v is None else f"{v:.4g} %"
+
+    return [
+        ("Elements / nodes", f"{report['elements']} / {report['nodes']}"),
+        ("Area change", f"{report['area_change_percent']:.4f} %"),
+        ("Edge strain, panels (max)", pct(strain["flat"]["max_percent"])),
+        ("Edge strain, rim (max)", pct(strain["rim"]["max_percent"])),
+        ("Edge strain, bends (max)", pct(strain["bend"]["max_percent"])),
+        ("Edge strain, transient patches (max)", pct(strain["transient"]["max_percent"])),
+        ("Self-intersections", str(report["self_intersections"])),
+        ("Least clearance", "-" if report["clearance_mm"] is None
+         else f"{report['clearance_mm']:.4g} mm"),
+        ("Least characteristic length", f"{q['characteristic_length']['min']:.4g} mm"),
+        ("Largest aspect ratio", f"{q['aspect_ratio']['max']:.4g}"),
+        ("Largest quad warpage", f"{q['warpage_deg']['max']:.4g} deg"),
+        ("Least scaled Jacobian", f"{q['jacobian']['min']:.4g}"),
+        ("Explicit time step (least)", f"{report['min_time_step_s']:.4g} s"),
+        ("Package extent X, Y, Z", " x ".join(f"{v:.1f}" for v in report["extent_mm"]) + " mm"),
+        ("Layers", str(report["layers"])),
+        ("Offending elements", str(report["offending_elements"])),
+    ]
+
+
+def histogram_png(mesh, spec, path):
+    """Histograms of the characteristic length and the time step, written to path."""
+    import matplotlib
+    matplotlib.use("Agg")
+    from matplotlib.figure import Figure
+    per = element_figures(mesh, spec)
+    fig = Figure(figsize=(6.0, 2.6), dpi=90)
+    for k, (key, label, scale) in enumerate((
+            ("characteristic_length", "characteristic length (mm)", 1.0),
+            ("time_step", "time step (us)", 1e6))):
+        ax = fig.add_subplot(1, 2, k + 1)
+        values = per[key] * scale
+        ax.hist(values, bins=40, color="#4a7ab5")
+        ax.set_yscale("log")
+        ax.set_xlabel(label)
+        ax.set_ylabel("elements")
+    fig.tight_layout()
+    fig.savefig(path)
+    return path
+
+
+def highlight(check_obj, on=True):
+    """Colour the offending elements of the Check's Base mesh in its 3D view."""
+    base = check_obj.Base
+    vobj = getattr(base, "ViewObject", None)
+    if vobj is None:
+        return 0
+    ids = list(check_obj.OffendingElements) if on else []
+    try:    # FEM's mesh view provider sets element colours (reading them back is not
+        vobj.ElementColor = {i: HIGHLIGHT for i in ids}     # implemented in 0.20)
+    except (AttributeError, TypeError):
+        return 0
+    return len(ids)
+
+
+class CheckTaskPanel:
+    def __init__(self, obj):
+        self.obj = obj
+        self.form = QtGui.QWidget()
+        self.form.setWindowTitle(f"Check: {obj.Label}")
+        layout = QtGui.QVBoxLayout(self.form)
+        report = stored_report(obj)
+        rows = table_rows(report) if report else [("Report", "recompute the Check")]
+        self.table = QtGui.QTableWidget(len(rows), 2, self.form)
+        self.table.setObjectName("CheckTable")
+        self.table.setHorizontalHeaderLabels(["Figure", "Value"])
+        for r, (name, value) in enumerate(rows):
+            for c, text in enumerate((name, value)):
+                item = QtGui.QTableWidgetItem(text)
+                item.setFlags(item.flags() & ~QtCore.Qt.ItemIsEditable)
+                self.table.setItem(r, c, item)
+        self.table.resizeColumnsToContents()
+        layout.addWidget(self.table)
+        self.plot = QtGui.QLabel(self.form)
+        self.plot.setObjectName("CheckHistogram")
+        self.png = None
+        mesh = LayeredMeshStore.load(obj.Base) if obj.Base is not None else None
+        if mesh is not None:
+            folder = tempfile.mkdtemp(prefix="airbagfold-check-")
+            self.png = histogram_png(mesh, obj.Proxy.spec(obj),
+                                     os.path.join(folder, "histogram.png"))
+            self.plot.setPixmap(QtGui.QPixmap(self.png))
+        layout.addWidget(self.plot)
+        self.highlighted = highlight(obj, True)
+
+    def _close(self):
+        highlight(self.obj, False)
+        FreeCADGui.Control.closeDialog()
+        FreeCADGui.ActiveDocument.resetEdit()
+
+    def accept(self):
+        self._close()
+        return True
+
+    def reject(self):
+        self._close()
+        return True
+
+    def getStandardButtons(self):
+        return int(QtGui.QDialogButtonBox.Close)

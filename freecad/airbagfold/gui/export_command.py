@@ -1,0 +1,93 @@
+"""The "Export for solver" command: a file dialog, the format from the file's extension.
+
+Works on the selected BagMesh, Fold or Coarsen (anything holding a layered mesh); the
+write goes through the console API (FreeCADGui.doCommand), so macros record it.  It
+changes nothing in the document, so it opens no transaction.
+"""
+import os
+
+import FreeCAD
+import FreeCADGui
+
+from .. import icon_path
+from ..core.errors import AirbagFoldError
+from ..export import EXPORT_FILTERS, mesh_object
+from ..io.formats import FORMATS
+
+PARAMETERS = "User parameter:BaseApp/Preferences/Mod/AirbagFold"
+
+
+def _selected_mesh():
+    if FreeCAD.ActiveDocument is None:
+        return None
+    try:
+        return mesh_object(FreeCADGui.Selection.getSelection())
+    except AirbagFoldError:
+        return None
+
+
+def _with_extension(path, chosen_filter):
+    """`path`, with the chosen filter's first extension if it has none."""
+    if os.path.splitext(path)[1]:
+        return path
+    for description, extensions, _ in FORMATS.values():
+        if chosen_filter.startswith(description):
+            return path + extensions[0]
+    return path
+
+
+def ask_path(obj):
+    """The file name from a save dialog, or None if cancelled."""
+    from PySide import QtGui
+    params = FreeCAD.ParamGet(PARAMETERS)
+    folder = params.GetString("ExportFolder", "") or os.path.dirname(obj.Document.FileName) \
+        or os.path.expanduser("~")
+    extra = {}
+    # FreeCAD's own preference, as its file dialogs follow it.
+    if FreeCAD.ParamGet("User parameter:BaseApp/Preferences/Dialog").GetBool(
+            "DontUseNativeDialog", True):
+        extra["options"] = QtGui.QFileDialog.DontUseNativeDialog
+    path, chosen = QtGui.QFileDialog.getSaveFileName(
+        FreeCADGui.getMainWindow(), "Export for solver",
+        os.path.join(folder, obj.Label + FORMATS["k"][1][0]),
+        ";;".join(EXPORT_FILTERS), EXPORT_FILTERS[0], **extra)
+    if not path:
+        return None
+    path = _with_extension(path, chosen)
+    params.SetString("ExportFolder", os.path.dirname(path))
+    return path
+
+
+class ExportForSolver:
+    """Write the selected mesh as a solver deck, the format chosen by the file name."""
+
+    def GetResources(self):
+        formats = ", ".join(f"{d} ({e[0]})" for d, e, _ in FORMATS.values())
+        return {"Pixmap": icon_path("AirbagFold_Export"),
+                "MenuText": "Export for solver",
+                "ToolTip": "Write the selected BagMesh, Fold or Coarsen with its reference "
+                           f"geometry for a crash solver:\n{formats}"}
+
+    def IsActive(self):
+        return _selected_mesh() is not None
+
+    def Activated(self):
+        obj = _selected_mesh()
+        if obj is None:
+            return
+        path = ask_path(obj)
+        if path is None:
+            return
+        try:
+            FreeCADGui.doCommand("from freecad.airbagfold import api")
+            FreeCADGui.doCommand(
+                f"api.export(App.getDocument({obj.Document.Name!r}).getObject({obj.Name!r}), "
+                f"{path!r})")
+        except Exception as error:  # whatever the writer raised: the user reads it
+            FreeCAD.Console.PrintError(f"Export for solver: {error}\n")
+            return
+        FreeCAD.Console.PrintMessage(f"Airbag Fold: wrote {obj.Label} to {path}\n")
+
+
+FreeCADGui.addCommand("AirbagFold_ExportForSolver", ExportForSolver())
+COMMANDS = ["AirbagFold_ExportForSolver"]

@@ -1,0 +1,58 @@
+"""A layered mesh numbered for a solver deck: ids, connectivity by id, parts, units.
+
+Node i of the mesh gets id i + 1 + node_offset, element j id j + 1 + element_offset and
+part code p id p + part_offset, in every format, so that decks of one bag written for
+different solvers agree.
+"""
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..core.layered_mesh import PART_NAMES
+from .fields import check_finite
+
+
+@dataclass
+class NumberedMesh:
+    node_ids: np.ndarray     # (n,)
+    positions: np.ndarray    # (n, 3) in the deck's length unit
+    reference: np.ndarray    # (n, 3) in the deck's length unit
+    element_ids: np.ndarray  # (m,)
+    connectivity: np.ndarray  # (m, 4) node ids; a triangle repeats n3 in column 3
+    is_triangle: np.ndarray  # (m,) bool
+    part_ids: np.ndarray     # (m,) part id of each element
+    parts: list              # [(part id, name)] of the parts that have elements, by id
+    options: object          # the ExportOptions
+
+    @property
+    def n_nodes(self):
+        return len(self.node_ids)
+
+    @property
+    def n_elements(self):
+        return len(self.element_ids)
+
+    def nodes_of_part(self, pid):
+        """Indices of the nodes used by the elements of part `pid` (ascending)."""
+        conn = self.connectivity[self.part_ids == pid] - 1 - self.options.node_offset
+        return np.unique(conn)
+
+
+def number(mesh, options):
+    """The NumberedMesh of `mesh` (a LayeredMesh) under `options` (an ExportOptions)."""
+    check_finite(mesh.positions, "a node position")
+    check_finite(mesh.reference, "a node reference position")
+    n, m = mesh.n_nodes, mesh.n_elements
+    node_ids = np.arange(1, n + 1, dtype=np.int64) + options.node_offset
+    element_ids = np.arange(1, m + 1, dtype=np.int64) + options.element_offset
+    tri = mesh.is_triangle
+    conn = mesh.elements.copy()
+    conn[tri, 3] = conn[tri, 2]
+    conn = conn + 1 + options.node_offset
+    codes = mesh.part.astype(np.int64)
+    part_ids = codes + options.part_offset
+    parts = [(int(code) + options.part_offset, PART_NAMES.get(int(code), f"part {code}"))
+             for code in np.unique(codes)]
+    scale = options.length_factor
+    return NumberedMesh(node_ids, mesh.positions * scale, mesh.reference * scale,
+                        element_ids, conn, tri.copy(), part_ids, parts, options)

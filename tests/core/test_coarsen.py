@@ -1,0 +1,169 @@
+"""Coarsening on synthetic bags: a sliver-cut flat bag and a folded one.  Judged by
+figures computed here from the arrays (areas by the shoelace-free triangle fan, edges by
+counting), not by the coarsening's own tests."""
+from collections import Counter
+
+import numpy as np
+import pytest
+
+from freecad.airbagfold.core.bag_assembly import assemble_bag
+from freecad.airbagfold.core.coarsen import CoarsenSpec, coarsen
+from freecad.airbagfold.core.errors import AirbagFoldError
+from freecad.airbagfold.core.fold import FoldSpec, fold
+from freecad.airbagfold.core.intersect import min_clearance, self_intersections
+from meshes import two_panels
+
+GAP = 0.4
+
+
+def polygons(mesh):
+    return [[int(n) for n in row if n >= 0] for row in mesh.elements]
+
+
+def fan_area(points, polys):
+    total = 0.0
+    for poly in polys:
+        p0 = points[poly[0]]
+        for a, b in zip(poly[1:-1], poly[2:]):
+            total += 0.5 * np.linalg.norm(np.cross(points[a] - p0, points[b] - p0))
+    return total
+
+
+def edge_faults(polys):
+    undirected, directed = Counter(), Counter()
+    for poly in polys:
+        for a, b in zip(poly, poly[1:] + poly[:1]):
+            undirected[frozenset((a, b))] += 1
+            directed[(a, b)] += 1
+    return (sum(1 for c in undirected.values() if c != 2),
+            sum(1 for c in directed.values() if c > 1))
+
+
+def min_char_length(points, polys):
+    out = np.inf
+    for poly in polys:
+        sides = [np.linalg.norm(points[a] - points[b]) for a, b in zip(poly, poly[1:] + poly[:1])]
+        out = min(out, fan_area(points, [poly]) / max(sides))
+    return out
+
+
+@pytest.fixture(scope="module")
+def folded_bag():
+    pos, el = two_panels(30, 20, 300.0, 200.0, GAP)
+    bag = assemble_bag(pos, el, gap=GAP, size=10.0)
+    one = fold(bag, FoldSpec((47.0, 0.0), (0.0, 1.0), 4.0, "right", "clockwise"))
+    return fold(one, FoldSpec((0.0, 33.0), (1.0, 0.0), 4.0, "left", "anticlockwise"))
+
+
+@pytest.fixture(scope="module")
+def coarse(folded_bag):
+    return coarsen(folded_bag, CoarsenSpec(10.0))
+
+
+def test_coarsening_removes_elements_and_keeps_the_fabric(folded_bag, coarse):
+    out, info = coarse
+    assert out.n_elements < folded_bag.n_elements
+    assert info["elements_after"] == out.n_elements
+    polys = polygons(out)
+    assert edge_faults(polys) == (0, 0)
+    before = fan_area(folded_bag.positions, polygons(folded_bag))
+    before_ref = fan_area(folded_bag.reference, polygons(folded_bag))
+    after = fan_area(out.positions, polys)
+    after_ref = fan_area(out.reference, polys)
+    # the reference area stays the unfolded area; the folded area keeps its ratio to it
+    assert after_ref == pytest.approx(before_ref, rel=1e-9)
+    assert abs(after / after_ref - before / before_ref) < 2e-5
+
+
+def test_kept_nodes_keep_position_and_reference(folded_bag, coarse):
+    out, _ = coarse
+    # every output node is an input node, position and reference together
+    key = {tuple(np.round(np.concatenate([p, r]), 9)) for p, r in
+           zip(folded_bag.positions, folded_bag.reference)}
+    assert all(tuple(np.round(np.concatenate([p, r]), 9)) in key
+               for p, r in zip(out.positions, out.reference))
+
+
+def test_coarsening_removes_the_worst_slivers_without_new_triangles(folded_bag, coarse):
+    out, _ = coarse
+    assert np.count_nonzero(out.elements[:, 3] < 0) <= np.count_nonzero(
+        folded_bag.elements[:, 3] < 0)
+    before = min_char_length(folded_bag.positions, polygons(folded_bag))
+    after = min_char_length(out.positions, polygons(out))
+    assert after >= before
+
+
+def test_coarse_bag_does_not_penetrate_and_keeps_clearance(folded_bag, coarse):
+    out, _ = coarse
+    assert len(self_intersections(out)) == 0
+    assert min_clearance(out, 30.0)[0] >= min_clearance(folded_bag, 30.0)[0] - 1e-12
+
+
+def test_a_regular_mesh_is_left_alone():
+    pos, el = two_panels(12, 8, 120.0, 80.0, GAP)
+    bag = assemble_bag(pos, el, gap=GAP, size=10.0)
+    out, _ = coarsen(bag, CoarsenSpec(10.0))
+    assert out.n_elements == bag.n_elements
+    assert np.array_equal(out.elements, bag.elements)
+
+
+def test_quads_stay_quads_on_a_quad_bag_with_slivers():
+    """A sliver column in both panels: x lines at 0 and 0.25 mm."""
+    pos, el = two_panels(24, 8, 240.0, 80.0, GAP)
+    xs = np.unique(np.round(pos[:, 0], 9))
+    near = np.isclose(pos[:, 0], xs[12])
+    pos = pos.copy()
+    pos[near, 0] = xs[11] + 0.25            # column 11..12 becomes 0.25 mm wide
+    bag = assemble_bag(pos, el, gap=GAP, size=10.0)
+    out, _ = coarsen(bag, CoarsenSpec(10.0))
+    assert np.all(out.elements[:, 3] >= 0)              # quads only, as the input
+    assert out.n_elements < bag.n_elements
+    assert edge_faults(polygons(out)) == (0, 0)
+    panels = out.kind == 0
+    cl_after = min_char_length(out.positions, [p for p, k in zip(polygons(out), panels) if k])
+    assert cl_after > 1.0                                # the 0.25 mm slivers are gone
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    ({"target_size": 0.0}, "target element size must be greater than 0 mm, got 0.0"),
+    ({"target_size": 10.0, "bend_rows": 0}, "least element rows per bend"),
+    ({"target_size": 10.0, "tolerance": -1.0}, "geometric tolerance must be greater"),
+])
+def test_bad_values_are_refused(folded_bag, kwargs, message):
+    with pytest.raises(AirbagFoldError, match=message):
+        coarsen(folded_bag, CoarsenSpec(**kwargs))
+
+
+def zigzag(bag):
+    mesh = bag
+    for k, x in enumerate((80.0, 40.0, 0.0)):
+        sense = "clockwise" if k % 2 == 0 else "anticlockwise"
+        mesh = fold(mesh, FoldSpec((x, 0.0), (0.0, 1.0), 4.0, "right", sense))
+    return mesh
+
+
+def oblique_then_crossing(bag):
+    mesh = fold(bag, FoldSpec((60.0, 0.0), (0.3, 1.0), 4.0, "right", "clockwise"))
+    return fold(mesh, FoldSpec((0.0, 40.0), (1.0, -0.2), 4.0, "left", "anticlockwise"))
+
+
+@pytest.mark.parametrize("folds", [zigzag, oblique_then_crossing])
+def test_other_fold_sequences_coarsen_safely(folds):
+    """Rolls of parallel bends and oblique folds crossing a bend: judged independently
+    (edge counts, fan areas, the independent intersection and clearance search)."""
+    from independent_intersect import count_self_intersections
+    from independent_intersect import min_clearance as independent_clearance
+    pos, el = two_panels(30, 20, 300.0, 200.0, GAP)
+    folded = folds(assemble_bag(pos, el, gap=GAP, size=10.0))
+    out, _ = coarsen(folded, CoarsenSpec(10.0))
+    polys = polygons(out)
+    assert edge_faults(polys) == (0, 0)
+    assert out.n_elements <= folded.n_elements
+    ratio_before = (fan_area(folded.positions, polygons(folded))
+                    / fan_area(folded.reference, polygons(folded)))
+    ratio_after = fan_area(out.positions, polys) / fan_area(out.reference, polys)
+    assert abs(ratio_after - ratio_before) < 2e-5
+    nodes = {i: tuple(p) for i, p in enumerate(out.positions)}
+    ref = {i: tuple(p) for i, p in enumerate(out.reference)}
+    assert count_self_intersections(nodes, polys) == 0
+    assert independent_clearance(nodes, ref, polys, 30.0) >= 0.5 * GAP

@@ -1,0 +1,139 @@
+"""Driven inside the real FreeCAD GUI by test_check_gui.py: a folded bag, the Coarsen and
+Check commands run from the selection, the Check's task panel (table, histogram) and the
+offending elements highlighted in the view.  Writes $AIRBAGFOLD_GUI_OUT/result.json."""
+import json
+import os
+import time
+import traceback
+
+import FreeCAD
+import FreeCADGui
+from PySide import QtCore, QtGui
+
+OUT = os.path.abspath(os.environ.get("AIRBAGFOLD_GUI_OUT", "tests/artifacts/gui_check"))
+results = {"checks": {}, "error": None, "table": {}}
+
+
+def check(name, ok, detail=""):
+    results["checks"][name] = {"ok": bool(ok), "detail": str(detail)}
+    FreeCAD.Console.PrintMessage(f"gui check {name}: {'ok' if ok else 'FAILED'} {detail}\n")
+    return ok
+
+
+def select(*objects):
+    FreeCADGui.Selection.clearSelection()
+    for obj in objects:
+        FreeCADGui.Selection.addSelection(obj)
+    QtGui.QApplication.processEvents()
+
+
+def changed_share(path_a, path_b):
+    """Share of pixels that differ between two screenshots of one view (the highlighted
+    elements, shown and then cleared)."""
+    a, b = QtGui.QImage(path_a), QtGui.QImage(path_b)
+    changed = n = 0
+    for y in range(0, a.height(), 3):
+        for x in range(0, a.width(), 3):
+            changed += a.pixel(x, y) != b.pixel(x, y)
+            n += 1
+    return changed / n
+
+
+def run():
+    from freecad.airbagfold import api
+    from freecad.airbagfold.features.check import Check
+    from freecad.airbagfold.features.coarsen import Coarsen
+
+    FreeCADGui.activateWorkbench("AirbagFoldWorkbench")
+    listed = FreeCADGui.listCommands()
+    check("commands_registered", "AirbagFold_Coarsen" in listed and "AirbagFold_Check" in listed)
+    doc = FreeCAD.newDocument("CheckSession")
+    mesh = api.make_bag_mesh(api.make_bag(api.disc_outline(300, doc=doc)), size=10)
+    fold = api.add_fold(mesh, (60, 0), (0, 1), width=4, side="right", sense="clockwise")
+    doc.recompute()
+    select(fold)
+    check("coarsen_active_on_fold", FreeCADGui.Command.get("AirbagFold_Coarsen").isActive())
+    FreeCADGui.runCommand("AirbagFold_Coarsen")
+    doc.recompute()
+    coarse = [o for o in doc.Objects if isinstance(getattr(o, "Proxy", None), Coarsen)]
+    if not check("coarsen_created", len(coarse) == 1, [o.Name for o in doc.Objects]):
+        return
+    coarse = coarse[0]
+    check("coarsen_valid", "Invalid" not in coarse.State and coarse.ElementCount > 0
+          and coarse.ElementCount <= fold.ElementCount, (coarse.State, coarse.ElementCount))
+    check("coarsen_icon", coarse.ViewObject.Proxy.getIcon().endswith("AirbagFold_Coarsen.svg"))
+    check("coarsen_hides_fold", coarse.ViewObject.Visibility and not fold.ViewObject.Visibility)
+    doc.undo()
+    check("coarsen_undone", not any(isinstance(getattr(o, "Proxy", None), Coarsen)
+                                    for o in doc.Objects))
+    doc.redo()
+    doc.recompute()
+    coarse = [o for o in doc.Objects if isinstance(getattr(o, "Proxy", None), Coarsen)][0]
+    select(coarse)
+    FreeCADGui.runCommand("AirbagFold_Check")
+    for _ in range(20):
+        QtGui.QApplication.processEvents()
+    checks = [o for o in doc.Objects if isinstance(getattr(o, "Proxy", None), Check)]
+    if not check("check_created", len(checks) == 1):
+        return
+    chk = checks[0]
+    check("check_valid", "Invalid" not in chk.State and chk.ElementCount == coarse.ElementCount,
+          chk.State)
+    dialog = FreeCADGui.Control.activeDialog()
+    check("panel_open", dialog, dialog)
+    panel = chk.ViewObject.Proxy.panel
+    table = panel.form.findChild(QtGui.QTableWidget, "CheckTable")
+    rows = {table.item(r, 0).text(): table.item(r, 1).text() for r in range(table.rowCount())}
+    results["table"] = rows
+    check("table_rows", len(rows) >= 14, sorted(rows))
+    check("table_self_intersections", rows.get("Self-intersections") == str(chk.SelfIntersections))
+    check("table_time_step", rows.get("Explicit time step (least)") == f"{chk.MinTimeStep:.4g} s",
+          rows.get("Explicit time step (least)"))
+    plot = panel.form.findChild(QtGui.QLabel, "CheckHistogram")
+    pix = plot.pixmap()
+    check("histogram_shown", pix is not None and pix.width() > 300 and pix.height() > 150,
+          None if pix is None else (pix.width(), pix.height()))
+    if panel.png:
+        results["histogram"] = panel.png
+        QtGui.QPixmap(panel.png).save(os.path.join(OUT, "check_histogram.png"))
+    check("offending_highlighted", panel.highlighted == chk.OffendingCount > 0,
+          (panel.highlighted, chk.OffendingCount))
+    results["offending"] = chk.OffendingCount
+    FreeCADGui.Selection.clearSelection()
+    view = FreeCADGui.ActiveDocument.ActiveView
+    view.viewTop()
+    view.fitAll()
+    QtGui.QApplication.processEvents()
+    shot = os.path.join(OUT, "check_highlight.png")
+    view.saveImage(shot, 1280, 960, "White")
+    panel.form.grab().save(os.path.join(OUT, "check_panel.png"))
+    panel.accept()
+    QtGui.QApplication.processEvents()
+    check("panel_closed", FreeCADGui.Control.activeDialog() is False
+          or not FreeCADGui.Control.activeDialog())
+    QtGui.QApplication.processEvents()
+    after = os.path.join(OUT, "check_after_close.png")
+    view.saveImage(after, 1280, 960, "White")
+    changed = changed_share(shot, after)
+    check("highlight_shown_then_cleared", changed > 1e-4, changed)
+
+
+def main():
+    start = time.time()
+    try:
+        os.makedirs(OUT, exist_ok=True)
+        run()
+    except Exception:
+        results["error"] = traceback.format_exc()
+        FreeCAD.Console.PrintError(results["error"])
+    finally:
+        results["seconds"] = round(time.time() - start, 2)
+        with open(os.path.join(OUT, "result.json"), "w") as f:
+            json.dump(results, f, indent=1)
+        for name in list(FreeCAD.listDocuments()):
+            FreeCAD.closeDocument(name)
+        FreeCADGui.getMainWindow().close()
+        QtCore.QTimer.singleShot(0, QtCore.QCoreApplication.quit)
+
+
+QtCore.QTimer.singleShot(0, main)
