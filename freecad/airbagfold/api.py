@@ -128,7 +128,7 @@ def _line_source(line):
 
 def add_fold(base, point=None, direction=None, width=DEFAULT_WIDTH, side="right",
              sense="clockwise", bend_resolution=DEFAULT_BEND_RESOLUTION,
-             clearance=DEFAULT_CLEARANCE, relax=True, name="Fold", line=None):
+             clearance=DEFAULT_CLEARANCE, relax=False, name="Fold", line=None):
     """Fold feature after `base` (a BagMesh, a Fold or a Coarsen).
 
     point (x, y) and direction (dx, dy) give the fold line in XY (mm); or `line` does: a
@@ -137,7 +137,7 @@ def add_fold(base, point=None, direction=None, width=DEFAULT_WIDTH, side="right"
     between the innermost facing layers after the fold (mm); side: 'left' or 'right' of the
     direction moves; sense: 'anticlockwise' (+180 deg about the direction) or 'clockwise';
     bend_resolution: element rows per half turn; clearance: least gap kept (mm);
-    relax: relax the strained fabric on its layers (less strain, a little more time).
+    relax: relax the strained fabric on its layers (see README, Folds).
     """
     if not _is_mesh_feature(base):
         raise AirbagFoldError(f"base must be a BagMesh or a Fold (or a Coarsen), got {base!r}")

@@ -74,16 +74,16 @@ def test_add_fold_refuses_bad_arguments(doc, folded):
 
 
 def test_relax_switches_the_relaxation_of_transient_patches(doc, folded):
-    """The second fold crosses the first one's bend: relaxed (the default) its transient
-    patches strain less than held as the rate field leaves them; both keep the area."""
+    """The second fold crosses the first one's bend: relaxed, its transient patches strain
+    less than as the rate field leaves them (the default); both keep the area."""
     _, _, f2 = folded
-    assert f2.Relax
-    relaxed = api.report(f2)["edge_strain"]["transient"]["p99_percent"]
-    f2.Relax = False
+    assert not f2.Relax
+    held = api.report(f2)["edge_strain"]["transient"]["p99_percent"]
+    f2.Relax = True
     doc.recompute()
-    held = api.report(f2)
-    assert held["closed"] and abs(held["area_change_percent"]) < 0.02
-    assert relaxed < 0.9 * held["edge_strain"]["transient"]["p99_percent"]
+    relaxed = api.report(f2)
+    assert relaxed["closed"] and abs(relaxed["area_change_percent"]) < 0.02
+    assert relaxed["edge_strain"]["transient"]["p99_percent"] < 0.9 * held
 
 
 def test_folds_reopen_identical_without_recompute(doc, folded, tmp_path, freecad):

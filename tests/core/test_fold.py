@@ -129,9 +129,9 @@ def test_relaxation_lowers_the_strain_of_the_transient_patches(bag):
     both valid and area-keeping; relaxed, the transient patches strain less, every moved
     node stays on its layer (heights of level fabric unchanged)."""
     held = fold(bag, FoldSpec((60.0, 0.0), (0.3, 1.0), 4.0, "right", "clockwise"))
-    plain = fold(held, FoldSpec((0.0, 40.0), (1.0, -0.2), 4.0, "left", "anticlockwise",
-                                relax=False))
-    relaxed = fold(held, FoldSpec((0.0, 40.0), (1.0, -0.2), 4.0, "left", "anticlockwise"))
+    plain = fold(held, FoldSpec((0.0, 40.0), (1.0, -0.2), 4.0, "left", "anticlockwise"))
+    relaxed = fold(held, FoldSpec((0.0, 40.0), (1.0, -0.2), 4.0, "left", "anticlockwise",
+                                  relax=True))
     for mesh in (plain, relaxed):
         assert_valid(mesh, held)
         assert abs(area(mesh) / area(bag) - 1) < 2e-4

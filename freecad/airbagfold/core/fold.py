@@ -72,7 +72,7 @@ class FoldSpec:
     sense: str = "clockwise"    # 'anticlockwise' (+180 deg about D) or 'clockwise'
     bend_resolution: int = DEFAULT_BEND_RESOLUTION
     clearance: float = DEFAULT_CLEARANCE
-    relax: bool = True          # relax the strained fabric on its surfaces (relax.py)
+    relax: bool = False         # relax the strained fabric on its surfaces (relax.py)
 
     def validate(self):
         p = np.asarray(self.point, dtype=float)

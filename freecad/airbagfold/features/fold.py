@@ -58,8 +58,9 @@ class Fold(FeatureProxy):
                      DEFAULT_CLEARANCE)
         if add_property(obj, "App::PropertyBool", "Relax", "Fold",
                         "Relax the strained fabric (transient patches) on its layers by least "
-                        "squares: less strain, a little more time"):
-            obj.Relax = True
+                        "squares: less strain on coarse meshes, two to three times the fold "
+                        "time on fine ones"):
+            obj.Relax = False
         LayeredMeshStore.add_property(obj)
         add_property(obj, "App::PropertyFloat", "AreaChange", "Result",
                      "Fabric area change against the unfolded bag, percent", read_only=True)
