@@ -75,13 +75,43 @@ def test_coarsening_removes_elements_and_keeps_the_fabric(folded_bag, coarse):
     assert abs(after / after_ref - before / before_ref) < 2e-5
 
 
-def test_kept_nodes_keep_position_and_reference(folded_bag, coarse):
-    out, _ = coarse
-    # every output node is an input node, position and reference together
+def reference_at(mesh, point):
+    """The reference of the material point at `point` on the mesh's surface, by brute
+    force: barycentric interpolation in every triangle (quads split along 0-2) that
+    contains it; None if none does."""
+    found = []
+    for row in mesh.elements:
+        poly = [int(n) for n in row if n >= 0]
+        for tri in ([poly[0], poly[1], poly[2]],) + (([poly[0], poly[2], poly[3]],)
+                                                      if len(poly) == 4 else ()):
+            a, b, c = (mesh.positions[k] for k in tri)
+            normal = np.cross(b - a, c - a)
+            area2 = np.linalg.norm(normal)
+            if area2 < 1e-12 or abs(np.dot(point - a, normal / area2)) > 1e-7:
+                continue
+            wa = np.dot(np.cross(c - b, point - b), normal) / area2 ** 2
+            wb = np.dot(np.cross(a - c, point - c), normal) / area2 ** 2
+            wc = 1.0 - wa - wb
+            if min(wa, wb, wc) >= -1e-9:
+                found.append(wa * mesh.reference[tri[0]] + wb * mesh.reference[tri[1]]
+                             + wc * mesh.reference[tri[2]])
+    return found
+
+
+def test_nodes_keep_or_take_their_exact_reference(folded_bag, coarse):
+    out, info = coarse
+    # an output node is an input node, position and reference together, or a node moved
+    # within the fabric whose reference is that of the material point it now lies on
     key = {tuple(np.round(np.concatenate([p, r]), 9)) for p, r in
            zip(folded_bag.positions, folded_bag.reference)}
-    assert all(tuple(np.round(np.concatenate([p, r]), 9)) in key
-               for p, r in zip(out.positions, out.reference))
+    moved = [i for i, (p, r) in enumerate(zip(out.positions, out.reference))
+             if tuple(np.round(np.concatenate([p, r]), 9)) not in key]
+    assert len(moved) == info["moved_nodes"] > 0
+    for i in moved:
+        found = reference_at(folded_bag, out.positions[i])
+        assert found, f"moved node {i} lies on no input element"
+        for r in found:
+            assert np.allclose(r, out.reference[i], atol=1e-9, rtol=0)
 
 
 def test_coarsening_removes_the_worst_slivers_without_new_triangles(folded_bag, coarse):

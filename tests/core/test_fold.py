@@ -102,10 +102,10 @@ def test_chained_folds_zigzag_keep_area(bag):
     assert abs(area(mesh) / area(bag) - 1) < 2e-4
 
 
-@pytest.mark.xfail(strict=True, raises=AirbagFoldError,
-                   reason="a Z-fold (accordion) of four 150 mm segments: from the third fold "
-                   "on, the earlier U-bends at both ends of the moving stack are held and "
-                   "the fabric next to them folds over; the fold is refused as penetrating")
+@pytest.mark.xfail(strict=True, reason="a Z-fold (accordion) of four 150 mm segments: from "
+                   "the third fold on, the earlier U-bends at both ends of the moving stack "
+                   "are held, the area-kept attempts fold fabric over next to them and the "
+                   "fold falls back to the uncorrected field: 1.7 % area change")
 def test_four_fold_accordion():
     pos, el = two_panels(75, 20, 750.0, 200.0, GAP)
     flat = assemble_bag(pos, el, gap=GAP, size=10.0)

@@ -1,30 +1,18 @@
 """Driven inside the real FreeCAD GUI by test_check_gui.py: a folded bag, the Coarsen and
 Check commands run from the selection, the Check's task panel (table, histogram) and the
 offending elements highlighted in the view.  Writes $AIRBAGFOLD_GUI_OUT/result.json."""
-import json
 import os
-import time
-import traceback
+import sys
 
 import FreeCAD
 import FreeCADGui
-from PySide import QtCore, QtGui
+from PySide import QtGui
 
-OUT = os.path.abspath(os.environ.get("AIRBAGFOLD_GUI_OUT", "tests/artifacts/gui_check"))
-results = {"checks": {}, "error": None, "table": {}}
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))  # for freecad_gui
+from freecad_gui import Session, screenshot, select  # noqa: E402
 
-
-def check(name, ok, detail=""):
-    results["checks"][name] = {"ok": bool(ok), "detail": str(detail)}
-    FreeCAD.Console.PrintMessage(f"gui check {name}: {'ok' if ok else 'FAILED'} {detail}\n")
-    return ok
-
-
-def select(*objects):
-    FreeCADGui.Selection.clearSelection()
-    for obj in objects:
-        FreeCADGui.Selection.addSelection(obj)
-    QtGui.QApplication.processEvents()
+session = Session("tests/artifacts/gui_check", table={})
+OUT, results, check = session.out, session.results, session.check
 
 
 def changed_share(path_a, path_b):
@@ -100,40 +88,15 @@ def run():
           (panel.highlighted, chk.OffendingCount))
     results["offending"] = chk.OffendingCount
     FreeCADGui.Selection.clearSelection()
-    view = FreeCADGui.ActiveDocument.ActiveView
-    view.viewTop()
-    view.fitAll()
-    QtGui.QApplication.processEvents()
-    shot = os.path.join(OUT, "check_highlight.png")
-    view.saveImage(shot, 1280, 960, "White")
+    shot = screenshot(os.path.join(OUT, "check_highlight.png"), "viewTop")
     panel.form.grab().save(os.path.join(OUT, "check_panel.png"))
     panel.accept()
     QtGui.QApplication.processEvents()
     check("panel_closed", FreeCADGui.Control.activeDialog() is False
           or not FreeCADGui.Control.activeDialog())
     QtGui.QApplication.processEvents()
-    after = os.path.join(OUT, "check_after_close.png")
-    view.saveImage(after, 1280, 960, "White")
+    after = screenshot(os.path.join(OUT, "check_after_close.png"))
     changed = changed_share(shot, after)
     check("highlight_shown_then_cleared", changed > 1e-4, changed)
 
-
-def main():
-    start = time.time()
-    try:
-        os.makedirs(OUT, exist_ok=True)
-        run()
-    except Exception:
-        results["error"] = traceback.format_exc()
-        FreeCAD.Console.PrintError(results["error"])
-    finally:
-        results["seconds"] = round(time.time() - start, 2)
-        with open(os.path.join(OUT, "result.json"), "w") as f:
-            json.dump(results, f, indent=1)
-        for name in list(FreeCAD.listDocuments()):
-            FreeCAD.closeDocument(name)
-        FreeCADGui.getMainWindow().close()
-        QtCore.QTimer.singleShot(0, QtCore.QCoreApplication.quit)
-
-
-QtCore.QTimer.singleShot(0, main)
+session.start(run)

@@ -1,33 +1,19 @@
 """Driven inside the real FreeCAD GUI by test_export_gui.py: the "Export for solver" command
 with its file dialog filled in as a user would, and File > Export through FreeCAD's own
 dispatch.  Writes every check's outcome to $AIRBAGFOLD_GUI_OUT/result.json, then quits."""
-import json
 import os
 import sys
-import time
-import traceback
 
 import FreeCAD
 import FreeCADGui
 from PySide import QtCore, QtGui
 
-OUT = os.path.abspath(os.environ.get("AIRBAGFOLD_GUI_OUT", "tests/artifacts/gui_export"))
-REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))  # for freecad_gui
+from freecad_gui import REPO, Session, select  # noqa: E402
+
 COMMAND = "AirbagFold_ExportForSolver"
-results = {"checks": {}, "error": None}
-
-
-def check(name, ok, detail=""):
-    results["checks"][name] = {"ok": bool(ok), "detail": str(detail)}
-    FreeCAD.Console.PrintMessage(f"gui check {name}: {'ok' if ok else 'FAILED'} {detail}\n")
-    return ok
-
-
-def select(*objects):
-    FreeCADGui.Selection.clearSelection()
-    for obj in objects:
-        FreeCADGui.Selection.addSelection(obj)
-    QtGui.QApplication.processEvents()
+session = Session("tests/artifacts/gui_export")
+OUT, results, check = session.out, session.results, session.check
 
 
 def is_active():
@@ -161,23 +147,4 @@ def run():
     check("no_temporary_files", not [f for f in os.listdir(folder) if f.endswith(".part")],
           os.listdir(folder))
 
-
-def main():
-    start = time.time()
-    try:
-        os.makedirs(OUT, exist_ok=True)
-        run()
-    except Exception:
-        results["error"] = traceback.format_exc()
-        FreeCAD.Console.PrintError(results["error"])
-    finally:
-        results["seconds"] = round(time.time() - start, 2)
-        with open(os.path.join(OUT, "result.json"), "w") as f:
-            json.dump(results, f, indent=1)
-        for name in list(FreeCAD.listDocuments()):
-            FreeCAD.closeDocument(name)
-        FreeCADGui.getMainWindow().close()
-        QtCore.QTimer.singleShot(0, QtCore.QCoreApplication.quit)
-
-
-QtCore.QTimer.singleShot(0, main)
+session.start(run)

@@ -6,28 +6,23 @@ deletes and restores a fold, saves, reopens and compares the meshes node for nod
 opens a saved document whose last fold fails. A screenshot of each step (the combo view
 beside the 3D view) goes to $AIRBAGFOLD_GUI_OUT; every check's outcome to result.json.
 """
-import json
 import os
 import shutil
+import sys
 import tempfile
 import time
-import traceback
 
 import FreeCAD
 import FreeCADGui
 import numpy as np
 from PySide import QtCore, QtGui
 
-OUT = os.path.abspath(os.environ.get("AIRBAGFOLD_GUI_OUT", "tests/artifacts/gui/fold_workflow"))
-REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-FIXTURE = os.path.join(REPO, "tests", "data", "fold_chain_v0_1.FCStd")
-results = {"checks": {}, "screenshots": [], "error": None}
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))  # for freecad_gui
+import freecad_gui  # noqa: E402
 
-
-def check(name, ok, detail=""):
-    results["checks"][name] = {"ok": bool(ok), "detail": str(detail)}
-    FreeCAD.Console.PrintMessage(f"gui check {name}: {'ok' if ok else 'FAILED'} {detail}\n")
-    return ok
+FIXTURE = os.path.join(freecad_gui.REPO, "tests", "data", "fold_chain_v0_1.FCStd")
+session = freecad_gui.Session("tests/artifacts/gui/fold_workflow", screenshots=[])
+OUT, results, check = session.out, session.results, session.check
 
 
 def wait(ms):
@@ -39,12 +34,7 @@ def wait(ms):
 
 
 def select(*items):
-    FreeCADGui.Selection.clearSelection()
-    for item in items:
-        if isinstance(item, tuple):
-            FreeCADGui.Selection.addSelection(*item)
-        else:
-            FreeCADGui.Selection.addSelection(item)
+    freecad_gui.select(*items)
     wait(50)
 
 
@@ -563,26 +553,4 @@ def _edit_and_cancel(doc, fold):
     wait(200)
     return FoldTaskPanel.active is None and "Touched" not in fold.State
 
-
-def main():
-    start = time.time()
-    try:
-        os.makedirs(OUT, exist_ok=True)
-        run()
-    except Exception:
-        results["error"] = traceback.format_exc()
-        FreeCAD.Console.PrintError(results["error"])
-    finally:
-        results["seconds"] = round(time.time() - start, 2)
-        with open(os.path.join(OUT, "result.json"), "w") as f:
-            json.dump(results, f, indent=1)
-        # Close a task panel and the documents first (no dialog waits), then quit.
-        if FreeCADGui.Control.activeDialog():
-            FreeCADGui.Control.closeDialog()
-        for name in list(FreeCAD.listDocuments()):
-            FreeCAD.closeDocument(name)
-        FreeCADGui.getMainWindow().close()
-        QtCore.QTimer.singleShot(0, QtCore.QCoreApplication.quit)
-
-
-QtCore.QTimer.singleShot(0, main)
+session.start(run)

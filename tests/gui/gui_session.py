@@ -3,35 +3,23 @@
 Runs the workbench's commands as a user would (selection, runCommand, undo/redo), saves a
 screenshot and writes every check's outcome to $AIRBAGFOLD_GUI_OUT/result.json, then quits.
 """
-import json
 import os
+import sys
 import tempfile
-import time
-import traceback
 
 import FreeCAD
 import FreeCADGui
-from PySide import QtCore, QtGui
+from PySide import QtGui
 
-OUT = os.path.abspath(os.environ.get("AIRBAGFOLD_GUI_OUT", "tests/artifacts/gui"))
-results = {"checks": {}, "error": None}
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))  # for freecad_gui
+from freecad_gui import Session, screenshot, select  # noqa: E402
 
-
-def check(name, ok, detail=""):
-    results["checks"][name] = {"ok": bool(ok), "detail": str(detail)}
-    FreeCAD.Console.PrintMessage(f"gui check {name}: {'ok' if ok else 'FAILED'} {detail}\n")
-    return ok
+session = Session("tests/artifacts/gui")
+OUT, results, check = session.out, session.results, session.check
 
 
 def is_active(name):
     return bool(FreeCADGui.Command.get(name).isActive())
-
-
-def select(*objects):
-    FreeCADGui.Selection.clearSelection()
-    for obj in objects:
-        FreeCADGui.Selection.addSelection(obj)
-    QtGui.QApplication.processEvents()
 
 
 def image_stats(path):
@@ -147,12 +135,7 @@ def run():
     doc.recompute()
 
     select()
-    view = FreeCADGui.ActiveDocument.ActiveView
-    view.viewIsometric()
-    view.fitAll()
-    QtGui.QApplication.processEvents()
-    shot = os.path.join(OUT, "meshed_bag.png")
-    view.saveImage(shot, 1280, 960, "White")
+    shot = screenshot(os.path.join(OUT, "meshed_bag.png"), "viewIsometric")
     stats = image_stats(shot) if os.path.isfile(shot) else {}
     results["screenshot"] = {"path": shot, **stats}
     check("screenshot", stats.get("non_background", 0) > 0.1 and stats.get("dark", 0) > 0.01,
@@ -167,10 +150,7 @@ def run():
                                            view_providers.ViewProviderFold)
           and fold.ViewObject.Proxy.getIcon().endswith("AirbagFold_Fold.svg"))
     check("fold_hides_mesh", fold.ViewObject.Visibility and not mesh.ViewObject.Visibility)
-    view.viewIsometric()
-    view.fitAll()
-    QtGui.QApplication.processEvents()
-    view.saveImage(os.path.join(OUT, "folded_bag.png"), 1280, 960, "White")
+    screenshot(os.path.join(OUT, "folded_bag.png"), "viewIsometric")
 
     # Two sketches: first the top Outline, then the BottomOutline.
     bottom = api.disc_outline(300, doc=doc, name="BottomOutline")
@@ -197,25 +177,4 @@ def run():
     check("reopened_visibility", fold.ViewObject.Visibility and not mesh.ViewObject.Visibility
           and not bag.ViewObject.Visibility)
 
-
-def main():
-    start = time.time()
-    try:
-        os.makedirs(OUT, exist_ok=True)
-        run()
-    except Exception:
-        results["error"] = traceback.format_exc()
-        FreeCAD.Console.PrintError(results["error"])
-    finally:
-        results["seconds"] = round(time.time() - start, 2)
-        with open(os.path.join(OUT, "result.json"), "w") as f:
-            json.dump(results, f, indent=1)
-        # Close documents first (no "save changes?" dialog), then quit.
-        for name in list(FreeCAD.listDocuments()):
-            FreeCAD.closeDocument(name)
-        FreeCADGui.getMainWindow().close()
-        QtCore.QTimer.singleShot(0, QtCore.QCoreApplication.quit)
-
-
-# Run once the event loop is up and the main window shown.
-QtCore.QTimer.singleShot(0, main)
+session.start(run)

@@ -1,13 +1,10 @@
 """The Coarsen and Check commands and the Check task panel in the real FreeCAD GUI (under
 Xvfb). check_session.py does the work inside FreeCAD; this test judges what it wrote."""
-from pathlib import Path
-
 import pytest
 
-from freecad_gui import run_session
+from freecad_gui import ARTIFACTS, assert_all_checks_passed, assert_no_traceback, run_session
 
-REPO = Path(__file__).resolve().parents[2]
-OUT = REPO / "tests" / "artifacts" / "gui_check"
+OUT = ARTIFACTS / "gui_check"
 TIMEOUT = 240
 
 
@@ -21,14 +18,11 @@ def test_session_ran_without_error(session):
 
 
 def test_no_python_errors_in_log(session):
-    log = (OUT / "freecad.log").read_text(errors="replace")
-    assert "Traceback" not in log, log[log.index("Traceback"):][:2000]
+    assert_no_traceback(OUT)
 
 
 def test_all_checks_passed(session):
-    failed = {name: c["detail"] for name, c in session["checks"].items() if not c["ok"]}
-    assert not failed
-    assert len(session["checks"]) >= 15, sorted(session["checks"])
+    assert_all_checks_passed(session, 15)
 
 
 def test_pictures_written(session):

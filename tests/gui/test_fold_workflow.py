@@ -3,14 +3,11 @@ fold lines from a sketch, picked points and typed values, live preview, Cancel, 
 first fold, undo / redo, delete, save / reopen node for node, and a document whose fold
 fails. fold_workflow_session.py does the work inside FreeCAD; this test judges the result
 file and the screenshots it leaves in tests/artifacts/gui/fold_workflow/."""
-from pathlib import Path
-
 import pytest
 
-from freecad_gui import run_session
+from freecad_gui import ARTIFACTS, assert_all_checks_passed, run_session, session_log
 
-REPO = Path(__file__).resolve().parents[2]
-OUT = REPO / "tests" / "artifacts" / "gui" / "fold_workflow"
+OUT = ARTIFACTS / "gui" / "fold_workflow"
 TIMEOUT = 300  # s; a run takes about 30 s on two shared cores
 STEPS = ["gui_01_meshed", "gui_02_fold1_panel", "gui_03_fold2_picked", "gui_04_fold3_panel",
          "gui_05_three_folds", "gui_06_edit_first_fold", "gui_07_undo", "gui_08_redo",
@@ -31,7 +28,7 @@ def test_no_python_errors_in_log(session):
     # also prints the traceback of a fold that fails on recompute (the session makes some
     # fail on purpose): those end in the workbench's AirbagFoldError and are allowed.
     # (Counted, not paired: FreeCAD's stdout and stderr interleave in the log.)
-    log = (OUT / "freecad.log").read_text(errors="replace")
+    log = session_log(OUT)
     tracebacks = log.count("Traceback (most recent call last):")
     fold_errors = log.count("core.errors.AirbagFoldError'>: ")
     assert tracebacks == fold_errors, log[log.index("Traceback"):][:4000]
@@ -39,9 +36,7 @@ def test_no_python_errors_in_log(session):
 
 
 def test_all_checks_passed(session):
-    failed = {name: c["detail"] for name, c in session["checks"].items() if not c["ok"]}
-    assert not failed
-    assert len(session["checks"]) >= 50, sorted(session["checks"])
+    assert_all_checks_passed(session, 50)
 
 
 @pytest.mark.parametrize("step", STEPS)

@@ -3,14 +3,11 @@ screenshot. gui_session.py does the work inside FreeCAD; this test runs it and j
 result file it writes."""
 import struct
 import zlib
-from pathlib import Path
-
 import pytest
 
-from freecad_gui import run_session
+from freecad_gui import ARTIFACTS, assert_all_checks_passed, assert_no_traceback, run_session
 
-REPO = Path(__file__).resolve().parents[2]
-OUT = REPO / "tests" / "artifacts" / "gui" / "basics"
+OUT = ARTIFACTS / "gui" / "basics"
 TIMEOUT = 240  # s; a run takes about 10 s
 
 
@@ -41,15 +38,11 @@ def test_session_ran_without_error(session):
 
 
 def test_no_python_errors_in_log(session):
-    # Errors inside view providers or commands are printed, not raised: look for them.
-    log = (OUT / "freecad.log").read_text(errors="replace")
-    assert "Traceback" not in log, log[log.index("Traceback"):][:2000]
+    assert_no_traceback(OUT)
 
 
 def test_all_checks_passed(session):
-    failed = {name: c["detail"] for name, c in session["checks"].items() if not c["ok"]}
-    assert not failed
-    assert len(session["checks"]) >= 25, sorted(session["checks"])
+    assert_all_checks_passed(session, 25)
 
 
 def test_screenshot_shows_the_mesh(session):

@@ -43,8 +43,9 @@ import numpy as np
 from .errors import AirbagFoldError
 from .geometry import element_areas, element_normals, element_side_lengths
 from .intersect import closest_points_on_triangles, self_intersections
-from .layered_mesh import LayeredMesh
+from .layered_mesh import KIND_BEND, KIND_FLAT, KIND_TRANSIENT, LayeredMesh
 from .quality import aspect_ratio, characteristic_length, scaled_jacobian, warpage_deg
+from .relocate import relocate
 from .strip_collapse import ring_merges, strip_rings
 from .topology import directed_edges
 
@@ -57,9 +58,12 @@ NORMAL_COS = np.cos(np.radians(5.0))   # a new element keeps its normal within 5
 MAX_ASPECT = 3.0               # a merge may make aspect ratios up to this, or keep the worst
 MAX_WARPAGE = 1.0              # degrees, likewise for quad warpage
 MIN_JACOBIAN = 0.15            # likewise for the scaled Jacobian (no corner near 180 deg)
+BEND_ASPECT = 8.0              # a bend row is 1.5-3 mm wide: its elements may be this long
 MAX_PASSES = 60
 STRIP_FACTOR = 0.3             # strips narrower than this many target sizes collapse
 STRIP_PASSES = 4
+RELOCATE_ROUNDS = 2            # rounds of sliver relocation, each followed by merges
+STAR_SHORT = 0.25              # a star with an element shorter than this x target is relocated
 MAX_ATTEMPTS = 6               # coarsenings with more nodes held, after a penetration
 
 
@@ -209,7 +213,8 @@ def _candidates(el, pos, ref, n_nodes, spec, frozen):
     return ab[order], length[order]
 
 
-def _check(pos, ref, el, cand, start, star, degree, bits, feature_keys, n_nodes, spec):
+def _check(pos, ref, el, cand, start, star, degree, bits, feature_keys, n_nodes, spec,
+           in_bend):
     """Which candidate merges pass the metric, geometry, shape and feature tests (a dict
     of boolean arrays, one per test), and the star of each (for the independent-set
     choice and for applying the winners)."""
@@ -254,8 +259,16 @@ def _check(pos, ref, el, cand, start, star, degree, bits, feature_keys, n_nodes,
     # shape: the star's worst element does not get worse, no side beyond the limit
     tests["length"] = (per_cand(m_new["cl"], nci, np.minimum, np.inf)
                        >= per_cand(m_old["cl"], ci, np.minimum, np.inf) * (1 - 1e-9))
+    # a bend's elements are long along its rows by nature: where the whole star is bend
+    # and every new element stays in the plane of the element it came from (the merge
+    # runs along a chord line), they may grow up to BEND_ASPECT
+    turn_all = np.minimum(np.einsum("ij,ij->i", m_new["n"], m_old["n"][live]),
+                          np.einsum("ij,ij->i", m_new["n_ref"], m_old["n_ref"][live]))
+    on_chord = ((per_cand(turn_all, nci, np.minimum, 1.0) >= 1 - 1e-9)
+                & (per_cand(~in_bend[e], ci, np.maximum, 0.0) == 0))
+    limit = np.where(on_chord, BEND_ASPECT, MAX_ASPECT)
     tests["aspect"] = (per_cand(m_new["ar"], nci, np.maximum, 0.0)
-                       <= np.maximum(per_cand(m_old["ar"], ci, np.maximum, 0.0), MAX_ASPECT))
+                       <= np.maximum(per_cand(m_old["ar"], ci, np.maximum, 0.0), limit))
     tests["warpage"] = (per_cand(m_new["warp"], nci, np.maximum, 0.0)
                         <= np.maximum(per_cand(m_old["warp"], ci, np.maximum, 0.0),
                                       MAX_WARPAGE) + 1e-9)
@@ -350,7 +363,8 @@ def _merge_pass(pos, ref, el, part, kind, spec, skip):
     degree, bits, feature_keys = _node_features(el, group, n_nodes)
     start, star = _star_csr(el, n_nodes)
     tests, ci, nodes_of_star, e, new_el, alive = _check(
-        pos, ref, el, cand, start, star, degree, bits, feature_keys, n_nodes, spec)
+        pos, ref, el, cand, start, star, degree, bits, feature_keys, n_nodes, spec,
+        kind == KIND_BEND)
     ok = np.logical_and.reduce(list(tests.values()))
     win = _independent(ok, ci, nodes_of_star, n_nodes)
     for _ in range(4):          # undo merges that break the edge structure, then retry
@@ -414,7 +428,8 @@ def _join_triangles(pos, ref, el, part, kind, tolerance):
         return np.einsum("ij,ij->i", np.cross(pos[b_] - pos[a_], pos[c_] - pos[a_]), vec) > 0
     convex = (oriented(quad[:, 0], quad[:, 1], quad[:, 2]) & oriented(quad[:, 0], quad[:, 2], quad[:, 3])
               & oriented(quad[:, 1], quad[:, 2], quad[:, 3]) & oriented(quad[:, 1], quad[:, 3], quad[:, 0]))
-    ok &= convex & (ar <= 3.0) & (warp <= 1.0) & (warp_ref <= 1.0)
+    limit = np.where(kind[tri[ti]] == KIND_BEND, BEND_ASPECT, MAX_ASPECT)
+    ok &= convex & (ar <= limit) & (warp <= 1.0) & (warp_ref <= 1.0)
     # a pair of triangles whose corners lie off the plane beyond the tolerance stays
     diag_gap = np.abs(np.einsum("ij,ij->i", pos[quad[:, 3]] - pos[quad[:, 0]],
                                 vec / np.maximum(np.linalg.norm(vec, axis=1), 1e-300)[:, None]))
@@ -539,6 +554,20 @@ def _strip_pass(pos, ref, el, part, kind, spec, frozen):
     return new_el, new_part, new_kind, done
 
 
+def _merge_passes(pos, ref, el, part, kind, spec, frozen, dirty):
+    """Merge passes until none merges; a candidate is tested again only when its
+    neighbourhood changed (the nodes of the changed stars and the ring around them)."""
+    for passes in range(1, MAX_PASSES + 1):
+        el, part, kind, touched = _merge_pass(pos, ref, el, part, kind, spec,
+                                              frozen | ~dirty)
+        if not touched.any():
+            break
+        ring = touched[_nodes4(el)].any(axis=1)
+        dirty = np.zeros(len(pos), dtype=bool)
+        dirty[_nodes4(el[ring]).ravel()] = True
+    return el, part, kind, passes
+
+
 def _compact(pos, ref, el):
     used = np.zeros(len(pos), dtype=bool)
     used[el[el >= 0]] = True
@@ -561,28 +590,39 @@ def coarsen(mesh, spec, check_penetration=True):
         raise AirbagFoldError("the mesh to coarsen is not closed and consistently oriented")
     for attempt in range(MAX_ATTEMPTS):
         el, part, kind = mesh.elements.copy(), mesh.part.copy(), mesh.kind.copy()
-        pos = mesh.positions
+        pos, ref = mesh.positions, mesh.reference
         strips = 0
         for _ in range(STRIP_PASSES):
-            el, part, kind, count = _strip_pass(pos, mesh.reference, el, part, kind, spec,
-                                                frozen)
+            el, part, kind, count = _strip_pass(pos, ref, el, part, kind, spec, frozen)
             strips += count
             if not count:
                 break
-        # a candidate is tested again only when its neighbourhood changed: the nodes of
-        # the changed stars and the ring around them
+        # merges, then slivers relocated within their plane, which frees further merges
         dirty = np.ones(mesh.n_nodes, dtype=bool)
-        for passes in range(1, MAX_PASSES + 1):
-            el, part, kind, touched = _merge_pass(pos, mesh.reference, el, part,
-                                                  kind, spec, frozen | ~dirty)
-            if not touched.any():
+        passes, moved = 0, np.zeros(mesh.n_nodes, dtype=bool)
+        for round_ in range(RELOCATE_ROUNDS + 1):
+            el, part, kind, count = _merge_passes(pos, ref, el, part, kind, spec, frozen,
+                                                  dirty)
+            passes += count
+            if round_ == RELOCATE_ROUNDS:
                 break
-            ring = touched[np.where(el >= 0, el, el[:, :1])].any(axis=1)
+            group = part.astype(np.int64) * 8 + kind.astype(np.int64)
+            degree, _, _ = _node_features(el, group, mesh.n_nodes)
+            panel = np.zeros(mesh.n_nodes, dtype=bool)
+            fabric = (kind == KIND_FLAT) | (kind == KIND_TRANSIENT)
+            panel[_nodes4(el[fabric]).ravel()] = True
+            other = np.zeros(mesh.n_nodes, dtype=bool)
+            other[_nodes4(el[~fabric]).ravel()] = True
+            movable = (degree == 0) & panel & ~other & ~frozen
+            pos, ref, now = relocate(pos, ref, el, movable, STAR_SHORT * spec.target_size)
+            if not now.any():
+                break
+            moved |= now
+            ring = now[_nodes4(el)].any(axis=1)
             dirty = np.zeros(mesh.n_nodes, dtype=bool)
-            dirty[el[ring][el[ring] >= 0]] = True
-        el, part, kind = _join_triangles(pos, mesh.reference, el, part, kind,
-                                         spec.tolerance)
-        pos, ref, el, nodes = _compact(pos, mesh.reference, el)
+            dirty[_nodes4(el[ring]).ravel()] = True
+        el, part, kind = _join_triangles(pos, ref, el, part, kind, spec.tolerance)
+        pos, ref, el, nodes = _compact(pos, ref, el)
         out = LayeredMesh(pos, ref, el, part, kind)
         if not check_penetration:
             break
@@ -600,6 +640,7 @@ def coarsen(mesh, spec, check_penetration=True):
                               f"even with their nodes held; lower the target size")
     info = {"merged_nodes": int(mesh.n_nodes - out.n_nodes), "passes": passes,
             "strips": strips, "held_nodes": int(frozen.sum()),
+            "moved_nodes": int(moved[nodes].sum()),
             "attempts": attempt + 1,
             "elements_before": mesh.n_elements, "elements_after": out.n_elements}
     return out, info
