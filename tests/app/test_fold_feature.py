@@ -127,6 +127,26 @@ def test_paper_case_study_plan(tmp_path, freecad):
         100 * (area - ref_area) / ref_area, abs=1e-4)
 
 
+def test_relaxed_paper_case_study_strains_the_patches_less(tmp_path, freecad):
+    """The demo with "relax": true (examples/paper_case_study_relaxed.json) against the
+    demo: the same guarantees on the deck, transient patches strained less."""
+    plain = run_plan(os.path.join(REPO, "examples", "paper_case_study.json"),
+                     str(tmp_path / "plain"), pictures=False)
+    relaxed = run_plan(os.path.join(REPO, "examples", "paper_case_study_relaxed.json"),
+                       str(tmp_path / "relaxed"), pictures=False)
+    nodes, shells, _, reference = read_deck(str(tmp_path / "relaxed" /
+                                                "paper_case_study_relaxed.k"))
+    polys = [polygon_of(conn) for _, conn in shells.values()]
+    assert edge_check(polys) == (0, 0)
+    assert count_self_intersections(nodes, polys) == 0
+    area = sum(polygon_area([nodes[n] for n in p]) for p in polys)
+    ref_area = sum(polygon_area([reference[n] for n in p]) for p in polys)
+    assert abs(area - ref_area) / ref_area < 0.0002
+    before, after = plain["edge_strain"]["transient"], relaxed["edge_strain"]["transient"]
+    assert after["p99_percent"] < 0.9 * before["p99_percent"]
+    assert after["max_percent"] < 0.5 * before["max_percent"]
+
+
 L_OBLIQUE = {
     "name": "l_oblique",
     "bag": {"outline": {"polygon": {"points": [[0, 0], [400, 0], [400, 180], [180, 180],
