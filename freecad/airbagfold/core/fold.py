@@ -52,7 +52,9 @@ TRANSIENT_TOLERANCE = 1e-6      # relative deviation of rho that marks a transie
 FLAT_STRAIN = 1e-6              # a moved flat element strained more than this is transient
 SNAP_ROWS = 0.05                # a node within this fraction of a bend row counts as on it
 CONNECTOR_STIFFNESS = 1e4       # weight of "rho equal across a connector" against shear
-CONNECTOR_PULLS = (1e2, 1.0, 0.1)   # hold of connectors on their own rho, tried in turn
+# hold of the connectors on their own rate, tried in turn: with the area restored after
+# the fold, the softest hold strains the fabric least and overlaps least (benchmark)
+CONNECTOR_PULLS = (0.1, 1.0, 1e2)
 ACROSS_FRACTION = 0.2           # node pairs of a connector tied where R changes this much,
 ALONG_FRACTION = 0.7            # ... or t does (a connector crossing the line)
 AREA_TOLERANCE = 1e-6          # relative area change a fold leaves uncorrected
@@ -219,7 +221,7 @@ def fold(mesh, spec, check_penetration=True):
                                                      for pull in CONNECTOR_PULLS]
     # last resort: the softest hold as the rate field leaves it, its area uncorrected (a
     # correction that large can fold fabric over; better a fold that loses area than none)
-    attempts.append((False, CONNECTOR_PULLS[-1], False))
+    attempts.append((False, CONNECTOR_PULLS[0], False))
     good = []
     for roll, connector_pull, keep_area in attempts:
         if good and not keep_area:
