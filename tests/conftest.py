@@ -11,6 +11,8 @@ for extra in (REPO, os.path.join(REPO, ".deps", "test"),
     if os.path.isdir(extra) and extra not in sys.path:
         sys.path.insert(0 if extra == REPO else len(sys.path), extra)
 sys.path.insert(0, os.path.join(REPO, "tests"))
+# The GUI tests' helpers in tests/gui/freecad_gui.py assert for them: show values on failure.
+pytest.register_assert_rewrite("freecad_gui")
 
 
 @pytest.fixture(scope="session")

@@ -99,4 +99,5 @@ def run():
     changed = changed_share(shot, after)
     check("highlight_shown_then_cleared", changed > 1e-4, changed)
 
+
 session.start(run)

@@ -147,4 +147,5 @@ def run():
     check("no_temporary_files", not [f for f in os.listdir(folder) if f.endswith(".part")],
           os.listdir(folder))
 
+
 session.start(run)

@@ -553,4 +553,5 @@ def _edit_and_cancel(doc, fold):
     wait(200)
     return FoldTaskPanel.active is None and "Touched" not in fold.State
 
+
 session.start(run)

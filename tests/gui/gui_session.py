@@ -177,4 +177,5 @@ def run():
     check("reopened_visibility", fold.ViewObject.Visibility and not mesh.ViewObject.Visibility
           and not bag.ViewObject.Visibility)
 
+
 session.start(run)

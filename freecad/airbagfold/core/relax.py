@@ -205,8 +205,7 @@ def _levenberg_marquardt(residuals, x, lower, upper):
         while damping < 1e6:
             # (N + damping D + u u^T) step = rhs, the dense area row by Sherman-Morrison
             solves += 1
-            lu = splu((normal + sp.diags(damping * (diag + 1e-12 * diag.max()))).tocsc(),
-                      permc_spec="MMD_AT_PLUS_A")   # symmetric: order for A + A^T
+            lu = splu((normal + sp.diags(damping * (diag + 1e-12 * diag.max()))).tocsc())
             y, w = lu.solve(rhs), lu.solve(area_row)
             step = y - w * (area_row @ y) / (1.0 + area_row @ w)
             # a factorisation costs more than a few residuals: shorten the step before

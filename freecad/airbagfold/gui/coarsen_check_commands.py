@@ -8,7 +8,7 @@ from .. import icon_path
 from ..features.base import LayeredMeshStore
 from ..features.check import Check
 from . import view_providers
-from .commands import _new_objects, _ref, _report_invalid, _run, _selected
+from .commands import _ref, _run_and_report, _selected
 
 
 class ViewProviderCoarsen(view_providers.ViewProviderFold):
@@ -47,11 +47,7 @@ def attach(obj, kind):
         return
     if kind == "Coarsen":
         ViewProviderCoarsen(vobj)
-        modes = vobj.listDisplayModes()
-        mode = next((m for m in view_providers.MESH_DISPLAY_MODES if m in modes), None)
-        if mode:
-            vobj.DisplayMode = mode
-        vobj.ShapeColor = view_providers.MESH_COLOUR
+        view_providers._draw_as_mesh(vobj)
         view_providers._hide(obj.Base)
     elif kind == "Check":
         ViewProviderCheck(vobj)
@@ -63,47 +59,42 @@ def _is_mesh(obj):
     return LayeredMeshStore.PROPERTY in getattr(obj, "PropertiesList", ())
 
 
-class CoarsenMesh:
-    def GetResources(self):
-        return {"Pixmap": icon_path("AirbagFold_Coarsen"), "MenuText": "Coarsen mesh",
-                "ToolTip": "Coarsen the selected folded mesh where the folds refined it.\n"
-                           "Edit TargetSize, BendRows and Tolerance in its properties."}
+class _OnOneMesh:
+    """A command on the one selected mesh: a BagMesh, Fold or Coarsen."""
 
     def IsActive(self):
         selection = _selected()
         return len(selection) == 1 and _is_mesh(selection[0])
 
+
+class CoarsenMesh(_OnOneMesh):
+    def GetResources(self):
+        return {"Pixmap": icon_path("AirbagFold_Coarsen"), "MenuText": "Coarsen mesh",
+                "ToolTip": "Coarsen the selected folded mesh where the folds refined it.\n"
+                           "Edit TargetSize, BendRows and Tolerance in its properties."}
+
     def Activated(self):
         base = _selected()[0]
-        doc = base.Document
-        before = set(o.Name for o in doc.Objects)
-        if _run("Coarsen mesh", doc, [f"coarse = api.add_coarsen({_ref(base)})",
-                                      "Gui.Selection.clearSelection()",
-                                      "Gui.Selection.addSelection(coarse)"]):
-            _report_invalid(_new_objects(doc, before))
+        _run_and_report("Coarsen mesh", base.Document, [
+            f"coarse = api.add_coarsen({_ref(base)})",
+            "Gui.Selection.clearSelection()",
+            "Gui.Selection.addSelection(coarse)"])
 
 
-class CheckMesh:
+class CheckMesh(_OnOneMesh):
     def GetResources(self):
         return {"Pixmap": icon_path("AirbagFold_Check"), "MenuText": "Check mesh",
                 "ToolTip": "FE check of the selected mesh: area, strain, penetrations, "
                            "clearance, element quality and time step.\nDouble-click the "
                            "Check for its table, histogram and offending elements."}
 
-    def IsActive(self):
-        selection = _selected()
-        return len(selection) == 1 and _is_mesh(selection[0])
-
     def Activated(self):
         base = _selected()[0]
-        doc = base.Document
-        before = set(o.Name for o in doc.Objects)
-        if _run("Check mesh", doc, [f"check = api.make_check({_ref(base)})"]):
-            new = _new_objects(doc, before)
-            _report_invalid(new)
-            checks = [o for o in new if isinstance(getattr(o, "Proxy", None), Check)]
-            if checks and "Invalid" not in checks[0].State:
-                FreeCADGui.ActiveDocument.setEdit(checks[0].Name)
+        new = _run_and_report("Check mesh", base.Document,
+                              [f"check = api.make_check({_ref(base)})"])
+        checks = [o for o in new or () if isinstance(getattr(o, "Proxy", None), Check)]
+        if checks and "Invalid" not in checks[0].State:
+            FreeCADGui.ActiveDocument.setEdit(checks[0].Name)
 
 
 FreeCADGui.addCommand("AirbagFold_Coarsen", CoarsenMesh())

@@ -50,6 +50,17 @@ def _new_objects(doc, before):
     return [o for o in doc.Objects if o.Name not in before]
 
 
+def _run_and_report(title, doc, lines):
+    """_run, then report the objects the lines made that failed to recompute. Returns
+    those new objects, or None when the lines raised (and were rolled back)."""
+    before = set(o.Name for o in doc.Objects)
+    if not _run(title, doc, lines):
+        return None
+    new = _new_objects(doc, before)
+    _report_invalid(new)
+    return new
+
+
 class BagFromSketch:
     """Bag from one outline sketch, or from two: the top Outline then the BottomOutline."""
 
@@ -68,12 +79,10 @@ class BagFromSketch:
         sketches = _selected()
         doc = sketches[0].Document
         bottom = f", bottom_outline={_ref(sketches[1])}" if len(sketches) == 2 else ""
-        before = set(o.Name for o in doc.Objects)
-        if _run("Bag from sketch", doc, [
-                f"bag = api.make_bag({_ref(sketches[0])}{bottom})",
-                "Gui.Selection.clearSelection()",
-                "Gui.Selection.addSelection(bag)"]):
-            _report_invalid(_new_objects(doc, before))
+        _run_and_report("Bag from sketch", doc, [
+            f"bag = api.make_bag({_ref(sketches[0])}{bottom})",
+            "Gui.Selection.clearSelection()",
+            "Gui.Selection.addSelection(bag)"])
 
 
 class MeshBag:
@@ -91,13 +100,10 @@ class MeshBag:
 
     def Activated(self):
         bags = _selected()
-        doc = bags[0].Document
-        before = set(o.Name for o in doc.Objects)
         lines = ["Gui.Selection.clearSelection()"]
         for bag in bags:
             lines += [f"mesh = api.make_bag_mesh({_ref(bag)})", "Gui.Selection.addSelection(mesh)"]
-        if _run("Mesh bag", doc, lines):
-            _report_invalid(_new_objects(doc, before))
+        _run_and_report("Mesh bag", bags[0].Document, lines)
 
 
 class FoldMesh:

@@ -215,6 +215,16 @@ def _hide(obj):
         obj.ViewObject.Visibility = False
 
 
+def _draw_as_mesh(vobj):
+    """Draw a mesh result in the first of MESH_DISPLAY_MODES that FEM's view provider
+    offers, in MESH_COLOUR."""
+    modes = vobj.listDisplayModes()
+    mode = next((m for m in MESH_DISPLAY_MODES if m in modes), None)
+    if mode:
+        vobj.DisplayMode = mode
+    vobj.ShapeColor = MESH_COLOUR
+
+
 KINDS = {"AirbagFold::Bag": "Bag", "AirbagFold::BagMesh": "BagMesh", "AirbagFold::Fold": "Fold",
          "AirbagFold::Coarsen": "Coarsen", "AirbagFold::Check": "Check"}
 
@@ -244,11 +254,7 @@ def attach(obj, kind):
             _hide(sketch)
     elif kind in ("BagMesh", "Fold"):
         (ViewProviderBagMesh if kind == "BagMesh" else ViewProviderFold)(vobj)
-        modes = vobj.listDisplayModes()
-        mode = next((m for m in MESH_DISPLAY_MODES if m in modes), None)
-        if mode:
-            vobj.DisplayMode = mode
-        vobj.ShapeColor = MESH_COLOUR
+        _draw_as_mesh(vobj)
         for upstream in _upstream_of(obj):
             _hide(upstream)
     else:

@@ -5,13 +5,14 @@ part and one *MATERIAL; the reference (unfolded) geometry as the initial metric,
 *INITIAL CONDITIONS, TYPE=NODE REF COORDINATE (node number, X, Y, Z).  Free format:
 comma-separated, at most 16 values a data line.
 """
-from .atomic import atomic_write
-from .fields import check_ids, floats, ints, table
+from .atomic import write_text
+from .fields import floats, ints, table
 from .numbering import number
 
 SOLVER = "Abaqus"
 QUAD_TYPE, TRIANGLE_TYPE = "M3D4R", "M3D3"
 REAL = "%.15g"
+NODE_ROW = "%d, " + ", ".join([REAL] * 3)
 MATERIAL = "FABRIC"
 
 
@@ -28,24 +29,15 @@ def _id_lines(values):
 
 def deck_text(numbered):
     o = numbered.options
-    # Abaqus labels have at most 9 digits.
-    check_ids(numbered.node_ids, 9, "node", SOLVER)
-    check_ids(numbered.element_ids, 9, "element", SOLVER)
-    out = ["*HEADING", o.title[:80],
-           "** Airbag Fold mesh: %d nodes, %d elements; units %s" % (
-               numbered.n_nodes, numbered.n_elements, ", ".join(o.units)),
+    # Abaqus labels have at most 9 digits; parts and the material go by name.
+    numbered.check_ids(9, SOLVER, parts=None, material=False)
+    out = ["*HEADING", o.title[:80], "** " + numbered.summary("elements"),
            "*NODE, NSET=BAG_NODES"]
-    out += table("%d, " + ", ".join([REAL] * 3), [ints(numbered.node_ids),
-                                                    floats(numbered.positions)])
-    tri = numbered.is_triangle
-    for pid, name in numbered.parts:
-        mine = numbered.part_ids == pid
-        for kind, sel, width in ((QUAD_TYPE, mine & ~tri, 4), (TRIANGLE_TYPE, mine & tri, 3)):
-            if sel.any():
-                out.append(f"*ELEMENT, TYPE={kind}, ELSET=P{pid}_{kind}")
-                out += table(", ".join(["%d"] * (width + 1)),
-                             [ints(numbered.element_ids[sel]),
-                              ints(numbered.connectivity[sel, :width])])
+    out += table(NODE_ROW, [ints(numbered.node_ids), floats(numbered.positions)])
+    for pid, corners, element_ids, connectivity in numbered.shell_groups():
+        kind = QUAD_TYPE if corners == 4 else TRIANGLE_TYPE
+        out.append(f"*ELEMENT, TYPE={kind}, ELSET=P{pid}_{kind}")
+        out += table(", ".join(["%d"] * (corners + 1)), [ints(element_ids), ints(connectivity)])
     for pid, name in numbered.parts:
         out.append(f"*ELSET, ELSET={elset_name(name)}")
         out += _id_lines(numbered.element_ids[numbered.part_ids == pid])
@@ -57,14 +49,10 @@ def deck_text(numbered):
             "*ELASTIC", f"{REAL % o.stress(o.young)}, {REAL % o.poisson}",
             "** Reference (unfolded) geometry: the initial metric of the membranes",
             "*INITIAL CONDITIONS, TYPE=NODE REF COORDINATE"]
-    out += table("%d, " + ", ".join([REAL] * 3), [ints(numbered.node_ids),
-                                                    floats(numbered.reference)])
+    out += table(NODE_ROW, [ints(numbered.node_ids), floats(numbered.reference)])
     return "\n".join(out) + "\n"
 
 
 def write(mesh, path, options):
-    text = deck_text(number(mesh, options))
-    with atomic_write(path) as handle:
-        handle.write(text)
-    return path
+    return write_text(path, deck_text(number(mesh, options)))
 

@@ -25,3 +25,10 @@ def atomic_write(path, mode="w", encoding="ascii", newline="\n"):
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
         raise
+
+
+def write_text(path, text):
+    """Write `text` (a whole deck) to `path` atomically; returns `path`."""
+    with atomic_write(path) as handle:
+        handle.write(text)
+    return path

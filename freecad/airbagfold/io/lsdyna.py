@@ -6,8 +6,8 @@ Standard (not long) fixed-width fields: *NODE and *AIRBAG_REFERENCE_GEOMETRY as 
 section (membrane, ELFORM 9), one *MAT_FABRIC and one part set, the set the inflation deck
 (lsdyna_inflation.py) inflates.  An id too large for its field is an error.
 """
-from .atomic import atomic_write
-from .fields import REAL, check_ids, floats, ints, real, table
+from .atomic import write_text
+from .fields import REAL, floats, ints, real, table
 from .numbering import number
 from .options import ExportOptions
 
@@ -76,12 +76,8 @@ def _node_table(node_ids, xyz, with_constraints=True):
 
 def mesh_keywords(numbered):
     """The keywords of the mesh include, without *KEYWORD / *END."""
-    check_ids(numbered.node_ids, 8, "node", SOLVER)
-    check_ids(numbered.element_ids, 8, "element", SOLVER)
-    check_ids([pid for pid, _ in numbered.parts], 8, "part", SOLVER)
-    o = numbered.options
-    out = ["$ Airbag Fold mesh: %d nodes, %d shells; units %s" % (
-        numbered.n_nodes, numbered.n_elements, ", ".join(o.units))]
+    numbered.check_ids(8, SOLVER, material=False)
+    out = ["$ " + numbered.summary()]
     out += _parts(numbered)
     out += ["*NODE", "$#   nid               x               y               z      tc      rc"]
     out += _node_table(numbered.node_ids, numbered.positions)
@@ -116,15 +112,9 @@ def keyword_deck(mesh, title=None, node_offset=None, element_offset=None, option
 
 def write(mesh, path, options):
     """Write the deck of `mesh` to `path` atomically (no half-written file on failure)."""
-    text = deck_text(number(mesh, options))
-    with atomic_write(path) as handle:
-        handle.write(text)
-    return path
+    return write_text(path, deck_text(number(mesh, options)))
 
 
 def write_keyword(mesh, path, **values):
     """Write the deck to `path` atomically; keyword options as in keyword_deck."""
-    text = keyword_deck(mesh, **values)
-    with atomic_write(path) as handle:
-        handle.write(text)
-    return path
+    return write_text(path, keyword_deck(mesh, **values))

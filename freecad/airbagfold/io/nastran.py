@@ -6,8 +6,8 @@ material in small-field format (8-character fields).  Each part is a PSHELL of m
 type (MID1 only) on one MAT1.  Nastran has no reference geometry: it is not written.
 Ids have at most 8 digits in Nastran.
 """
-from .atomic import atomic_write
-from .fields import NASTRAN_REAL16, check_ids, floats, ints, real, table
+from .atomic import write_text
+from .fields import NASTRAN_REAL16, floats, ints, real, table
 from .numbering import number
 
 SOLVER = "Nastran"
@@ -19,17 +19,12 @@ def _real8(value):
 
 def deck_text(numbered):
     o = numbered.options
-    material_id = o.part_offset + 1
-    part_ids = [pid for pid, _ in numbered.parts]
-    for values, what in ((numbered.node_ids, "node"), (numbered.element_ids, "element"),
-                         (part_ids, "property"), ([material_id], "material")):
-        check_ids(values, 8, what, SOLVER)
+    material_id = numbered.material_id
+    # each part is a PSHELL property
+    numbered.check_ids(8, SOLVER, parts="property")
     e = o.stress(o.young)
     g = e / (2.0 * (1.0 + o.poisson))
-    out = [f"$ {o.title[:78]}",
-           "$ Airbag Fold mesh: %d nodes, %d shells; units %s" % (
-               numbered.n_nodes, numbered.n_elements, ", ".join(o.units)),
-           "BEGIN BULK"]
+    out = [f"$ {o.title[:78]}", "$ " + numbered.summary(), "BEGIN BULK"]
     for pid, name in numbered.parts:
         out += [f"$ property {pid}: {name}",
                 f"PSHELL  {pid:<8d}{material_id:<8d}{_real8(o.length(o.thickness))}"]
@@ -51,7 +46,4 @@ def deck_text(numbered):
 
 
 def write(mesh, path, options):
-    text = deck_text(number(mesh, options))
-    with atomic_write(path) as handle:
-        handle.write(text)
-    return path
+    return write_text(path, deck_text(number(mesh, options)))

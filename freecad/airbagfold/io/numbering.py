@@ -9,7 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..core.layered_mesh import PART_NAMES
-from .fields import check_finite
+from .fields import check_finite, check_ids
 
 
 @dataclass
@@ -31,6 +31,37 @@ class NumberedMesh:
     @property
     def n_elements(self):
         return len(self.element_ids)
+
+    @property
+    def material_id(self):
+        """Id of the deck's one material (and of its section or property)."""
+        return self.options.part_offset + 1
+
+    def summary(self, elements="shells"):
+        """The deck's comment line on the mesh: its size and units."""
+        return "Airbag Fold mesh: %d nodes, %d %s; units %s" % (
+            self.n_nodes, self.n_elements, elements, ", ".join(self.options.units))
+
+    def check_ids(self, width, solver, parts="part", material=True):
+        """Raise AirbagFoldError unless the node and element ids, the part ids (called
+        `parts` in the messages; None: not checked) and, if `material`, the material id
+        fit `width`-character fields."""
+        checked = [(self.node_ids, "node"), (self.element_ids, "element")]
+        if parts is not None:
+            checked.append(([pid for pid, _ in self.parts], parts))
+        if material:
+            checked.append(([self.material_id], "material"))
+        for values, what in checked:
+            check_ids(values, width, what, solver)
+
+    def shell_groups(self):
+        """(part id, corners, element ids, connectivity of those corners) of each part's
+        quads (4 corners) then its triangles (3), parts by id, empty groups left out."""
+        for pid, _ in self.parts:
+            mine = self.part_ids == pid
+            for corners, sel in ((4, mine & ~self.is_triangle), (3, mine & self.is_triangle)):
+                if sel.any():
+                    yield pid, corners, self.element_ids[sel], self.connectivity[sel, :corners]
 
     def nodes_of_part(self, pid):
         """Indices of the nodes used by the elements of part `pid` (ascending)."""

@@ -9,8 +9,8 @@ Cards in PAM-CRASH's fixed columns, the 8-character keyword first:
   METRIC/ IDNOD(I8) X Y Z (3 x F16), the reference (unfolded) position of each node
 The material card (IDMAT, a fabric law) is not written: it is the vehicle model's.
 """
-from .atomic import atomic_write
-from .fields import REAL, check_ids, floats, ints, real, table
+from .atomic import write_text
+from .fields import REAL, floats, ints, real, table
 from .numbering import number
 
 SOLVER = "PAM-CRASH"
@@ -19,11 +19,10 @@ INTEGRATION_POINTS = 1   # membrane-like fabric: one point through the thickness
 
 def _part_cards(numbered):
     o = numbered.options
-    material_id = o.part_offset + 1
     out = []
     for pid, name in numbered.parts:
         out += ["$#         IDPRT   ATYPE   IDMAT IDVAMAT IDTHMAT  IDPMAT",
-                f"PART  / {pid:8d}{'SHELL':>8s}{material_id:8d}{0:8d}{0:8d}{0:8d}",
+                f"PART  / {pid:8d}{'SHELL':>8s}{numbered.material_id:8d}{0:8d}{0:8d}{0:8d}",
                 f"NAME {name[:76]}",
                 "$#  DTELIM    TSCALF   DTRATIO", "",
                 "$#   TCONT    EPSINI  COULFRIC", "",
@@ -35,14 +34,8 @@ def _part_cards(numbered):
 
 
 def deck_text(numbered):
-    o = numbered.options
-    for values, what in ((numbered.node_ids, "node"), (numbered.element_ids, "element"),
-                         ([pid for pid, _ in numbered.parts], "part"),
-                         ([o.part_offset + 1], "material")):
-        check_ids(values, 8, what, SOLVER)
-    out = [f"$ {o.title[:78]}",
-           "$ Airbag Fold mesh: %d nodes, %d shells; units %s" % (
-               numbered.n_nodes, numbered.n_elements, ", ".join(o.units))]
+    numbered.check_ids(8, SOLVER)
+    out = [f"$ {numbered.options.title[:78]}", "$ " + numbered.summary()]
     out += _part_cards(numbered)
     out += ["$#         IDNOD               X               Y               Z"]
     out += table("NODE  / %8d" + REAL[16] * 3, [ints(numbered.node_ids),
@@ -58,7 +51,4 @@ def deck_text(numbered):
 
 
 def write(mesh, path, options):
-    text = deck_text(number(mesh, options))
-    with atomic_write(path) as handle:
-        handle.write(text)
-    return path
+    return write_text(path, deck_text(number(mesh, options)))

@@ -14,8 +14,8 @@ Element ids are shared by /SHELL and /SH3N: each element keeps the one id of eve
 """
 import re
 
-from .atomic import atomic_write
-from .fields import REAL, check_ids, floats, ints, real, table
+from .atomic import write_text
+from .fields import REAL, floats, ints, real, table
 from .numbering import number
 
 SOLVER = "Radioss"
@@ -27,6 +27,7 @@ SHELL_FORMULATION = 24         # Ishell: QEPH
 LARGE_STRAIN = 4               # Ismstr
 TRIANGLE_FORMULATION = 2       # Ish3n
 ELEMENT_REFERENCE_DIRECTION = 2  # Ip: from each element's first two nodes
+NODE_ROW = "%10d" + REAL[20] * 3
 
 
 def _f(*values):
@@ -44,7 +45,7 @@ def run_name(title):
 
 def _material_and_property(numbered):
     o = numbered.options
-    mid = pid = o.part_offset + 1
+    mid = pid = numbered.material_id
     e, nu = o.stress(o.young), o.poisson
     g = e / (2.0 * (1.0 + nu))
     return [f"/MAT/LAW19/{mid}", "Airbag Fold fabric",
@@ -70,10 +71,7 @@ def _material_and_property(numbered):
 
 def deck_text(numbered):
     o = numbered.options
-    part_ids = [pid for pid, _ in numbered.parts]
-    for values, what in ((numbered.node_ids, "node"), (numbered.element_ids, "element"),
-                         (part_ids, "part"), ([o.part_offset + 1], "material")):
-        check_ids(values, 10, what, SOLVER)
+    numbered.check_ids(10, SOLVER)
     mass, length, time = (UNIT_NAMES[o.units[1]], UNIT_NAMES[o.units[0]],
                           UNIT_NAMES[o.units[2]])
     units = "".join(f"{u:>20s}" for u in (mass, length, time))
@@ -82,38 +80,28 @@ def deck_text(numbered):
            "# Airbag Fold mesh: %d nodes, %d shells" % (numbered.n_nodes, numbered.n_elements),
            "/BEGIN", run_name(o.title), _i(INPUT_VERSION, 0), units, units,
            "/NODE", "#  node_ID                  Xc                  Yc                  Zc"]
-    out += table("%10d" + REAL[20] * 3, [ints(numbered.node_ids), floats(numbered.positions)])
-    material = o.part_offset + 1
+    out += table(NODE_ROW, [ints(numbered.node_ids), floats(numbered.positions)])
+    material = numbered.material_id
     for pid, name in numbered.parts:
         out += [f"/PART/{pid}", name[:100],
                 "#  prop_ID    mat_ID subset_ID", _i(material, material, 0)]
-    quad = ~numbered.is_triangle
-    for pid, _ in numbered.parts:
-        mine = numbered.part_ids == pid
-        if (mine & quad).any():
-            sel = mine & quad
+    for pid, corners, element_ids, connectivity in numbered.shell_groups():
+        if corners == 4:
             out += [f"/SHELL/{pid}", "# shell_ID  node_ID1  node_ID2  node_ID3  node_ID4"]
-            out += table("%10d" * 5, [ints(numbered.element_ids[sel]),
-                                      ints(numbered.connectivity[sel])])
-        if (mine & ~quad).any():
-            sel = mine & ~quad
+        else:
             out += [f"/SH3N/{pid}", "#  sh3n_ID  node_ID1  node_ID2  node_ID3"]
-            out += table("%10d" * 4, [ints(numbered.element_ids[sel]),
-                                      ints(numbered.connectivity[sel, :3])])
+        out += table("%10d" * (corners + 1), [ints(element_ids), ints(connectivity)])
     out += _material_and_property(numbered)
     for pid, name in numbered.parts:
         nodes = numbered.nodes_of_part(pid)
         out += [f"/XREF/{pid}", f"reference geometry of {name}"[:100],
                 "#    Nitrs", _i(REFERENCE_STEPS),
                 "#  node_ID                   X                   Y                   Z"]
-        out += table("%10d" + REAL[20] * 3, [ints(numbered.node_ids[nodes]),
-                                             floats(numbered.reference[nodes])])
+        out += table(NODE_ROW, [ints(numbered.node_ids[nodes]),
+                                floats(numbered.reference[nodes])])
     out += ["/END"]
     return "\n".join(out) + "\n"
 
 
 def write(mesh, path, options):
-    text = deck_text(number(mesh, options))
-    with atomic_write(path) as handle:
-        handle.write(text)
-    return path
+    return write_text(path, deck_text(number(mesh, options)))

@@ -7,7 +7,7 @@ from xml.sax.saxutils import escape
 
 import numpy as np
 
-from .atomic import atomic_write
+from .atomic import write_text
 from .fields import floats, ints
 from .numbering import number
 
@@ -61,7 +61,4 @@ def deck_text(numbered, kind):
 
 
 def write(mesh, path, options):
-    text = deck_text(number(mesh, options), mesh.kind)
-    with atomic_write(path) as handle:
-        handle.write(text)
-    return path
+    return write_text(path, deck_text(number(mesh, options), mesh.kind))
