@@ -573,15 +573,15 @@ def _keep_area(cut, positions, x, t, rho, phase, moving, rolled, s, nvec, radius
     the one factorisation finish it."""
     el = cut.elements
     reference_area = float(element_areas(cut.reference, el).sum())
-    defect = float(element_areas(positions, el).sum()) - reference_area
-    if abs(defect) <= AREA_TOLERANCE * reference_area:
-        return positions, rho
     free = moving & ~rolled & (phase > 1.0 + 1e-9)
-    if not free.any():
-        return positions, rho
     safe = np.maximum(el, 0)
     touching = (free[safe] & (el >= 0)).any(axis=1)
     sub = el[touching]
+    # only the elements touching free nodes change area: the rest is summed once
+    target = reference_area - float(element_areas(positions, el[~touching]).sum())
+    defect = float(element_areas(positions, sub).sum()) - target
+    if abs(defect) <= AREA_TOLERANCE * reference_area or not free.any():
+        return positions, rho
     a, b, weight, _, _ = _rate_edges(x, sub, cut.kind[touching], radius, t)
     keep = free[a] | free[b]
     a, b, weight = a[keep], b[keep], weight[keep]
@@ -613,7 +613,7 @@ def _keep_area(cut, positions, x, t, rho, phase, moving, rolled, s, nvec, radius
             return positions, rho         # too far for a correction: leave the defect seen
         corrected[free] += (np.pi * s * shift)[:, None] * nvec
         new_rho[free] += shift
-        defect = float(element_areas(corrected, el).sum()) - reference_area
+        defect = float(element_areas(corrected, sub).sum()) - target
         if abs(defect) <= AREA_TOLERANCE * reference_area:
             break
     return corrected, new_rho
