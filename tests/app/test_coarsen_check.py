@@ -80,17 +80,20 @@ def test_check_figures_agree_with_the_deck(coarse_run):
     assert check["elements"] == len(shells)
 
 
-@pytest.mark.xfail(strict=True, reason="bends keep their rows (merging chords loses area unless "
-                   "the whole stack of layers moves out): the demo coarsens about 13,240 -> "
-                   "11,770 elements, 1.54 x the unfolded 7,663 (measured)")
+@pytest.mark.xfail(strict=True, reason="the demo coarsens 13,228 -> 10,437 elements, 1.36 x the "
+                   "unfolded 7,663 (measured): bends at 4 rows per half turn need about 2,100 "
+                   "elements even at 10 mm along the line, and the flat and transient fabric "
+                   "about 6,950 at the unfolded density, so 1.2 x needs the flats re-meshed "
+                   "coarser than the unfolded mesh")
 def test_coarse_element_count_target(coarse_run):
     report, _, _ = coarse_run
     assert report["steps"][-1]["elements"] <= 1.2 * report["steps"][0]["elements"]
 
 
-@pytest.mark.xfail(strict=True, reason="inner bend rows are 1.53 mm chords at width 4 mm and "
-                   "slivers remain where a merge would spoil its neighbours: least panel "
-                   "characteristic length 0.024 mm against the 2 mm target (measured)")
+@pytest.mark.xfail(strict=True, reason="least panel characteristic length 0.087 mm (a bend "
+                   "sliver; 0.37 mm in flats and transient patches) against 2 mm (measured): "
+                   "at width 4 mm the innermost bend's four chords are 1.53 mm, below 2 mm by "
+                   "geometry")
 def test_coarse_characteristic_length_target(coarse_run):
     _, (nodes, shells, _, _), _ = coarse_run
     panel = [polygon_of(conn) for pid, conn in shells.values() if pid in (1, 2)]

@@ -98,15 +98,32 @@ def reference_at(mesh, point):
     return found
 
 
-def test_nodes_keep_or_take_their_exact_reference(folded_bag, coarse):
-    out, info = coarse
+@pytest.fixture(scope="module")
+def oblique_bag():
+    """One fold oblique to the grid: its cut leaves slivers in the flats beside it."""
+    pos, el = two_panels(30, 20, 300.0, 200.0, GAP)
+    bag = assemble_bag(pos, el, gap=GAP, size=10.0)
+    return fold(bag, FoldSpec((47.0, 0.0), (0.2, 1.0), 4.0, "right", "clockwise"))
+
+
+@pytest.mark.parametrize("which", ["folded", "oblique"])
+def test_nodes_keep_or_take_their_exact_reference(which, folded_bag, coarse, oblique_bag):
+    folded_bag, (out, info) = ((folded_bag, coarse) if which == "folded"
+                               else (oblique_bag, coarsen(oblique_bag, CoarsenSpec(10.0))))
     # an output node is an input node, position and reference together, or a node moved
     # within the fabric whose reference is that of the material point it now lies on
     key = {tuple(np.round(np.concatenate([p, r]), 9)) for p, r in
            zip(folded_bag.positions, folded_bag.reference)}
     moved = [i for i, (p, r) in enumerate(zip(out.positions, out.reference))
              if tuple(np.round(np.concatenate([p, r]), 9)) not in key]
-    assert len(moved) == info["moved_nodes"] > 0
+    assert len(moved) == info["moved_nodes"]
+    if which == "oblique":
+        assert len(moved) > 0          # slivers beside the oblique cut were relocated
+    # moving along the surface keeps the area, folded and reference
+    before = fan_area(folded_bag.positions, polygons(folded_bag))
+    before_ref = fan_area(folded_bag.reference, polygons(folded_bag))
+    assert fan_area(out.reference, polygons(out)) == pytest.approx(before_ref, rel=1e-9)
+    assert fan_area(out.positions, polygons(out)) == pytest.approx(before, rel=2e-5)
     for i in moved:
         found = reference_at(folded_bag, out.positions[i])
         assert found, f"moved node {i} lies on no input element"

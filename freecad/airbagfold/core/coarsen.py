@@ -2,10 +2,10 @@
 needed (slivers next to the fold's conforming cut, dense nodes along bends) while keeping
 geometry, fabric metric and topology.
 
-The one operation is the merge of a node a into a neighbour b of one of its elements (an
-edge or a quad diagonal): every element of a takes b instead, with b's position and b's
-reference position.  Kept nodes never move and their reference never changes, so the
-reference geometry stays exact and the node clearance between layers can only grow.
+The main operation is the merge of a node a into a neighbour b of one of its elements
+(an edge or a quad diagonal): every element of a takes b instead, with b's position and
+b's reference position.  Kept nodes keep their position and reference (but for the
+relocated ones below), so the reference geometry stays exact.
 Elements holding both a and b shrink: a triangle or a quad split along a-b vanishes, a
 quad with a-b as a side becomes a triangle.  After the merges, pairs of triangles that
 form a good planar quad are joined again, so a quad mesh stays quad-dominant: the result
@@ -21,7 +21,11 @@ A merge is accepted only if its new elements
   the new elements), keep their normals, turn no more than 180 / bend_rows degrees against
   each other where they meet at the kept node, and keep or improve the star's worst shape
   (characteristic length; aspect ratio, warpage and scaled Jacobian unless within good
-  limits) with sides no longer than 1.5 x the target;
+  limits) with sides no longer than 1.5 x the target; in a bend, a merge along a chord
+  line (every new element in the plane of the one it came from) may make elements up to
+  BEND_ASPECT long, since a row 1.5-3 mm wide is meant to be long along the line, and a
+  merge that raises a sliver star's least length by a quarter may trade aspect ratio (up
+  to BEND_ASPECT) and scaled Jacobian (down to RESCUE_JACOBIAN) for it;
 - keep feature lines: a node where elements of different part or kind meet (the rim seam,
   bend and transient-patch borders) only slides along its line to a node on the same line.
 
@@ -30,7 +34,11 @@ priority (shortest reference edge first) and vectorised over all candidates; the
 the changed elements are recounted after each pass and a merge that would leave an edge
 open, over-shared or flipped is undone.  Only the neighbourhoods that changed are tested
 again in the next pass.  Before the merges, strips of thin quads collapse whole
-(strip_collapse), which single merges cannot do without making triangles.  A result that intersects itself is coarsened again with the
+(strip_collapse), which single merges cannot do without making triangles.  Between
+rounds of merges, nodes of sliver stars are relocated (relocate: the node moves within
+its star's plane, crease or straight feature line and takes the exact reference of its
+new material point), which frees further merges; this is the one way a node's position
+and reference change.  A result that intersects itself is coarsened again with the
 offending elements' nodes (and the ring around them) held.  OpenMesh's decimater
 collapses edges one at a time through a heap and turns a collapsed quad side into a
 triangle without a way back, and it knows nothing of reference positions or feature
@@ -43,9 +51,9 @@ import numpy as np
 from .errors import AirbagFoldError
 from .geometry import element_areas, element_normals, element_side_lengths
 from .intersect import closest_points_on_triangles, self_intersections
-from .layered_mesh import KIND_BEND, KIND_FLAT, KIND_TRANSIENT, LayeredMesh
+from .layered_mesh import KIND_BEND, KIND_RIM, LayeredMesh
 from .quality import aspect_ratio, characteristic_length, scaled_jacobian, warpage_deg
-from .relocate import relocate
+from .relocate import SourceMap, relocate
 from .strip_collapse import ring_merges, strip_rings
 from .topology import directed_edges
 
@@ -58,11 +66,16 @@ NORMAL_COS = np.cos(np.radians(5.0))   # a new element keeps its normal within 5
 MAX_ASPECT = 3.0               # a merge may make aspect ratios up to this, or keep the worst
 MAX_WARPAGE = 1.0              # degrees, likewise for quad warpage
 MIN_JACOBIAN = 0.15            # likewise for the scaled Jacobian (no corner near 180 deg)
-BEND_ASPECT = 8.0              # a bend row is 1.5-3 mm wide: its elements may be this long
+BEND_ASPECT = 8.0              # bend rows are 1.5-3 mm wide: elements this many times longer
+SLIVER_FACTOR = 0.2            # an element shorter than this x target is a sliver
+RESCUE_GAIN = 1.25             # a merge raising a sliver star's least length this much ...
+RESCUE_JACOBIAN = 0.05         # ... may leave a scaled Jacobian down to this
 MAX_PASSES = 60
+TAIL_FRACTION = 0.002          # a round of merges before relocation ends at this few changes
 STRIP_FACTOR = 0.3             # strips narrower than this many target sizes collapse
 STRIP_PASSES = 4
 RELOCATE_ROUNDS = 2            # rounds of sliver relocation, each followed by merges
+LINE_SIN = 1e-9                # two feature edges this close to a line are one straight line
 STAR_SHORT = 0.25              # a star with an element shorter than this x target is relocated
 MAX_ATTEMPTS = 6               # coarsenings with more nodes held, after a penetration
 
@@ -257,16 +270,20 @@ def _check(pos, ref, el, cand, start, star, degree, bits, feature_keys, n_nodes,
     tests["strain"] = (per_cand(m_new["strain"], nci, np.maximum, 0.0)
                        <= per_cand(m_old["strain"], ci, np.maximum, 0.0) + METRIC_RTOL)
     # shape: the star's worst element does not get worse, no side beyond the limit
-    tests["length"] = (per_cand(m_new["cl"], nci, np.minimum, np.inf)
-                       >= per_cand(m_old["cl"], ci, np.minimum, np.inf) * (1 - 1e-9))
+    cl_new = per_cand(m_new["cl"], nci, np.minimum, np.inf)
+    cl_old = per_cand(m_old["cl"], ci, np.minimum, np.inf)
+    tests["length"] = cl_new >= cl_old * (1 - 1e-9)
+    # a merge that eases a sliver (the star's least length grows by a quarter) may trade
+    # some shape for it: the time step is what a sliver costs
+    rescue = (cl_old < SLIVER_FACTOR * spec.target_size) & (cl_new >= RESCUE_GAIN * cl_old)
     # a bend's elements are long along its rows by nature: where the whole star is bend
     # and every new element stays in the plane of the element it came from (the merge
-    # runs along a chord line), they may grow up to BEND_ASPECT
+    # runs along a chord line), they may grow up to BEND_ASPECT; so may a sliver's rescue
     turn_all = np.minimum(np.einsum("ij,ij->i", m_new["n"], m_old["n"][live]),
                           np.einsum("ij,ij->i", m_new["n_ref"], m_old["n_ref"][live]))
     on_chord = ((per_cand(turn_all, nci, np.minimum, 1.0) >= 1 - 1e-9)
                 & (per_cand(~in_bend[e], ci, np.maximum, 0.0) == 0))
-    limit = np.where(on_chord, BEND_ASPECT, MAX_ASPECT)
+    limit = np.where(on_chord | rescue, BEND_ASPECT, MAX_ASPECT)
     tests["aspect"] = (per_cand(m_new["ar"], nci, np.maximum, 0.0)
                        <= np.maximum(per_cand(m_old["ar"], ci, np.maximum, 0.0), limit))
     tests["warpage"] = (per_cand(m_new["warp"], nci, np.maximum, 0.0)
@@ -274,7 +291,7 @@ def _check(pos, ref, el, cand, start, star, degree, bits, feature_keys, n_nodes,
                                       MAX_WARPAGE) + 1e-9)
     tests["jacobian"] = (per_cand(m_new["jac"], nci, np.minimum, np.inf)
                          >= np.minimum(per_cand(m_old["jac"], ci, np.minimum, np.inf),
-                                       MIN_JACOBIAN) - 1e-9)
+                                       np.where(rescue, RESCUE_JACOBIAN, MIN_JACOBIAN)) - 1e-9)
     tests["side"] = (per_cand(m_new["ref_side"], nci, np.maximum, 0.0)
                      <= MAX_SIDE_FACTOR * spec.target_size)
     # normals kept (current and reference): no element folds over or turns
@@ -554,18 +571,53 @@ def _strip_pass(pos, ref, el, part, kind, spec, frozen):
     return new_el, new_part, new_kind, done
 
 
-def _merge_passes(pos, ref, el, part, kind, spec, frozen, dirty):
-    """Merge passes until none merges; a candidate is tested again only when its
-    neighbourhood changed (the nodes of the changed stars and the ring around them)."""
+def _movable(pos, ref, el, part, kind, frozen):
+    """Nodes that relocation may move and the unit direction of the feature line each
+    must stay on (zero off feature lines): not held, on no rim element, and on no
+    feature line or on one straight through it (two feature edges in line, now and in
+    the reference)."""
+    n = len(pos)
+    group = part.astype(np.int64) * 8 + kind.astype(np.int64)
+    degree, _, keys = _node_features(el, group, n)
+    rim = np.zeros(n, dtype=bool)
+    rim[_nodes4(el[kind == KIND_RIM]).ravel()] = True
+    line = np.zeros((n, 3))
+    ends = np.concatenate([np.stack([keys // n, keys % n], axis=1),
+                           np.stack([keys % n, keys // n], axis=1)])
+    ends = ends[degree[ends[:, 0]] == 2]
+    ends = ends[np.argsort(ends[:, 0], kind="stable")]
+    a, u, w = ends[0::2, 0], ends[0::2, 1], ends[1::2, 1]
+
+    def straight(x):
+        du, dw = x[u] - x[a], x[w] - x[a]
+        cross = np.linalg.norm(np.cross(du, dw), axis=1)
+        return (cross <= LINE_SIN * np.linalg.norm(du, axis=1) * np.linalg.norm(dw, axis=1)) & (
+            np.einsum("ij,ij->i", du, dw) < 0)
+
+    good = straight(pos) & straight(ref)
+    d = pos[w] - pos[u]
+    line[a[good]] = d[good] / np.linalg.norm(d[good], axis=1)[:, None]
+    movable = ~frozen & ~rim & ((degree == 0) | (np.linalg.norm(line, axis=1) > 0))
+    return movable, line
+
+
+def _merge_passes(pos, ref, el, part, kind, spec, frozen, dirty, settle):
+    """Merge passes until none merges, or (settle False) until a pass changes fewer than
+    TAIL_FRACTION of the nodes; a candidate is tested again only when its neighbourhood
+    changed (the nodes of the changed stars and the ring around them).  Returns the
+    elements, parts, kinds, passes made and the nodes still to test."""
+    tail = max(20, TAIL_FRACTION * len(pos))
     for passes in range(1, MAX_PASSES + 1):
         el, part, kind, touched = _merge_pass(pos, ref, el, part, kind, spec,
                                               frozen | ~dirty)
         if not touched.any():
-            break
+            return el, part, kind, passes, touched
         ring = touched[_nodes4(el)].any(axis=1)
         dirty = np.zeros(len(pos), dtype=bool)
         dirty[_nodes4(el[ring]).ravel()] = True
-    return el, part, kind, passes
+        if not settle and touched.sum() < tail:
+            break
+    return el, part, kind, passes, dirty
 
 
 def _compact(pos, ref, el):
@@ -578,7 +630,9 @@ def _compact(pos, ref, el):
 
 def coarsen(mesh, spec, check_penetration=True):
     """The coarsened LayeredMesh (a new object; `mesh` is not changed) and a dict of what
-    was done.  Kept nodes keep their index order; removed nodes are merged into neighbours.
+    was done.  Kept nodes keep their index order; removed nodes are merged into neighbours;
+    relocated nodes (info["moved_nodes"]) moved along the surface and carry the exact
+    reference of their new place.
     With check_penetration, a result that intersects itself where its input did not is
     coarsened again with the nodes of the offending elements held, and refused if it still
     does."""
@@ -600,26 +654,18 @@ def coarsen(mesh, spec, check_penetration=True):
         # merges, then slivers relocated within their plane, which frees further merges
         dirty = np.ones(mesh.n_nodes, dtype=bool)
         passes, moved = 0, np.zeros(mesh.n_nodes, dtype=bool)
+        source = SourceMap(mesh.positions, mesh.reference, mesh.elements)
         for round_ in range(RELOCATE_ROUNDS + 1):
-            el, part, kind, count = _merge_passes(pos, ref, el, part, kind, spec, frozen,
-                                                  dirty)
+            el, part, kind, count, dirty = _merge_passes(
+                pos, ref, el, part, kind, spec, frozen, dirty, round_ == RELOCATE_ROUNDS)
             passes += count
             if round_ == RELOCATE_ROUNDS:
                 break
-            group = part.astype(np.int64) * 8 + kind.astype(np.int64)
-            degree, _, _ = _node_features(el, group, mesh.n_nodes)
-            panel = np.zeros(mesh.n_nodes, dtype=bool)
-            fabric = (kind == KIND_FLAT) | (kind == KIND_TRANSIENT)
-            panel[_nodes4(el[fabric]).ravel()] = True
-            other = np.zeros(mesh.n_nodes, dtype=bool)
-            other[_nodes4(el[~fabric]).ravel()] = True
-            movable = (degree == 0) & panel & ~other & ~frozen
-            pos, ref, now = relocate(pos, ref, el, movable, STAR_SHORT * spec.target_size)
-            if not now.any():
-                break
+            movable, line = _movable(pos, ref, el, part, kind, frozen)
+            pos, ref, now = relocate(pos, ref, el, movable, line,
+                                    STAR_SHORT * spec.target_size, source)
             moved |= now
             ring = now[_nodes4(el)].any(axis=1)
-            dirty = np.zeros(mesh.n_nodes, dtype=bool)
             dirty[_nodes4(el[ring]).ravel()] = True
         el, part, kind = _join_triangles(pos, ref, el, part, kind, spec.tolerance)
         pos, ref, el, nodes = _compact(pos, ref, el)
