@@ -1,7 +1,7 @@
 """Benchmark: the paper's four folds on bags of about 10k, 40k and 160k elements.
 
 Run: tools/freecad-python benchmarks/fold_benchmark.py [--sizes 8.8 4.4 2.2] [--no-check]
-         [--no-relax] [--relax-solver lm|nlopt]
+         [--relax] [--relax-solver lm|nlopt]
 Meshes come from real Gmsh through FreeCAD (not timed); each size then runs in its own
 process so that its peak memory is its own. Prints time per fold, total, peak memory
 (tracemalloc's peak of Python/numpy allocations during the folds, and the process's peak
@@ -74,8 +74,8 @@ def main():
                         help="element sizes in mm (defaults give about 10k, 40k, 160k)")
     parser.add_argument("--no-check", action="store_true",
                         help="skip the self-intersection check after each fold")
-    parser.add_argument("--no-relax", action="store_true",
-                        help="fold without relaxing the transient patches")
+    parser.add_argument("--relax", action="store_true",
+                        help="relax the transient patches (FoldSpec.relax, off by default)")
     parser.add_argument("--relax-solver", choices=("lm", "nlopt"), default="lm",
                         help="the relaxation's solver: Levenberg-Marquardt or nlopt's L-BFGS")
     parser.add_argument("--child", nargs=2, help=argparse.SUPPRESS)
@@ -86,13 +86,13 @@ def main():
             mesh_bag(float(os.environ["BENCH_SIZE"]), path)
         else:
             print(json.dumps(fold_bag(path, os.environ.get("BENCH_CHECK", "1") == "1",
-                                      os.environ.get("BENCH_RELAX", "1") == "1",
+                                      os.environ.get("BENCH_RELAX", "0") == "1",
                                       os.environ.get("BENCH_SOLVER", "lm"))))
         return
     rows = []
     print("self-intersection check after each fold: " + ("off" if args.no_check else "on")
           + "; transient patches relaxed: "
-          + ("no" if args.no_relax else f"yes ({args.relax_solver})"))
+          + (f"yes ({args.relax_solver})" if args.relax else "no"))
     with tempfile.TemporaryDirectory() as folder:
         for size in args.sizes:
             path = os.path.join(folder, f"bag_{size}.npz")
@@ -100,7 +100,7 @@ def main():
             subprocess.run([sys.executable, __file__, "--child", "mesh", path], check=True,
                            env=env, stdout=subprocess.DEVNULL)
             env["BENCH_CHECK"] = "0" if args.no_check else "1"
-            env["BENCH_RELAX"] = "0" if args.no_relax else "1"
+            env["BENCH_RELAX"] = "1" if args.relax else "0"
             env["BENCH_SOLVER"] = args.relax_solver
             out = subprocess.run([sys.executable, __file__, "--child", "fold", path],
                                  check=True, capture_output=True, text=True, env=env).stdout
