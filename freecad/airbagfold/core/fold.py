@@ -57,7 +57,7 @@ CONNECTOR_STIFFNESS = 1e4       # weight of "rho equal across a connector" again
 CONNECTOR_PULLS = (0.1, 1.0, 1e2)
 ACROSS_FRACTION = 0.2           # node pairs of a connector tied where R changes this much,
 ALONG_FRACTION = 0.7            # ... or t does (a connector crossing the line)
-AREA_TOLERANCE = 1e-6          # relative area change a fold leaves uncorrected
+AREA_TOLERANCE = 2e-5          # total area change left uncorrected (a tenth of 0.02 %)
 RELAX_STRAIN = 0.05             # fabric strained more than this is relaxed ...
 RELAX_RINGS = 2                 # ... with this many rings of elements around it
 MAX_AREA_SHIFT = 2.0           # largest area correction, in element sizes
@@ -500,7 +500,9 @@ def _edge_scale(mesh):
     """A typical element size: the square root of the median element area."""
     if mesh.n_elements == 0:
         return 0.0
-    return float(np.sqrt(np.median(element_areas(mesh.positions, mesh.elements))))
+    # a median: an even sample of some ten thousand elements gives it as well as all
+    sample = mesh.elements[::max(1, mesh.n_elements // 10000)]
+    return float(np.sqrt(np.median(element_areas(mesh.positions, sample))))
 
 
 def _relax_patches(cut, positions, x, t, v, z, radius, rho, phase, moving, rolled, n_rows,
