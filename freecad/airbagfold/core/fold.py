@@ -24,10 +24,16 @@ shear over the panels (transient patches) instead of tearing one row of connecto
 The mesh is first cut (conforming, see cut.py) along the level sets t = k pi rho / N, so
 that mesh lines follow the bend boundaries and every element lies within one chord.
 
+How firmly a connector is held on the mean of its layers' values decides the area; the
+fold holds softly and then restores the total area (to AREA_TOLERANCE) on the fabric: on the
+folded flat the area is linear in rho, and the least-shear correction of rho under that one
+constraint is one sparse solve (_keep_area).  Relaxation of the strained fabric on its
+layers' surfaces (relax.py) is optional.
+
 An earlier bend parallel to the line, on the folded flat, may roll instead (rolling.py).
 Every result is searched for self-intersections; the fold tries rolling and holding, and
-softer holds of the connectors, keeps the best result that does not penetrate, and refuses
-the fold when none is left.
+stiffer holds of the connectors, keeps the best result that does not penetrate, and
+refuses the fold when none is left.
 """
 from dataclasses import dataclass
 
@@ -57,12 +63,12 @@ CONNECTOR_STIFFNESS = 1e4       # weight of "rho equal across a connector" again
 CONNECTOR_PULLS = (0.1, 1.0, 1e2)
 ACROSS_FRACTION = 0.2           # node pairs of a connector tied where R changes this much,
 ALONG_FRACTION = 0.7            # ... or t does (a connector crossing the line)
-AREA_TOLERANCE = 2e-5          # total area change left uncorrected (a tenth of 0.02 %)
+AREA_TOLERANCE = 2e-5           # total area change left uncorrected (a tenth of 0.02 %)
 RELAX_STRAIN = 0.05             # fabric strained more than this is relaxed ...
 RELAX_RINGS = 2                 # ... with this many rings of elements around it
-MAX_AREA_SHIFT = 2.0           # largest area correction, in element sizes
-AREA_STEPS = 4                 # Newton steps of the area correction at most
-AREA_KEPT = 5e-5               # relative area change counted as kept
+MAX_AREA_SHIFT = 2.0            # largest area correction, in element sizes
+AREA_STEPS = 4                  # Newton steps of the area correction at most
+AREA_KEPT = 5e-5                # relative area change counted as kept
 
 
 @dataclass
