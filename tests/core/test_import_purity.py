@@ -13,6 +13,12 @@ def test_core_and_io_import_without_freecad_or_qt():
             "import freecad.airbagfold.io.lsdyna, freecad.airbagfold.plan\n"
             "import freecad.airbagfold.core.fold, freecad.airbagfold.core.cut\n"
             "import freecad.airbagfold.core.rolling, freecad.airbagfold.core.intersect\n"
+            "import freecad.airbagfold.core.relax, freecad.airbagfold.core.coarsen\n"
+            "import freecad.airbagfold.core.check, freecad.airbagfold.core.relocate\n"
+            "import freecad.airbagfold.core.strip_collapse, freecad.airbagfold.io.formats\n"
+            "import freecad.airbagfold.io.lsdyna_inflation, freecad.airbagfold.io.pamcrash\n"
+            "import freecad.airbagfold.io.radioss, freecad.airbagfold.io.abaqus\n"
+            "import freecad.airbagfold.io.nastran, freecad.airbagfold.io.vtk\n"
             "bad = [m for m in sys.modules if m.split('.')[0] in "
             "('FreeCAD', 'FreeCADGui', 'Part', 'Fem', 'PySide', 'PySide2', 'PyQt5')]\n"
             "print(bad); sys.exit(1 if bad else 0)\n")

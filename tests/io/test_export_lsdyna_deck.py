@@ -1,7 +1,6 @@
 """The LS-DYNA deck beyond the mesh: fabric, part set and, on request, the inflation set-up
 (read back through dynakw, and the cards dynakw keeps raw by their 10-column fields)."""
 import os
-import subprocess
 import sys
 
 import numpy as np
@@ -14,7 +13,6 @@ from freecad.airbagfold.io import formats  # noqa: E402
 from meshes import two_panels  # noqa: E402
 from solver_readers import dyna_card_lines, dyna_fields, read_lsdyna  # noqa: E402
 
-REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 INFLATION_KEYWORDS = ["*CONTROL_TERMINATION", "*CONTROL_TIMESTEP", "*DATABASE_BINARY_D3PLOT",
                       "*DEFINE_CURVE", "*AIRBAG_SIMPLE_AIRBAG_MODEL",
                       "*CONTACT_AIRBAG_SINGLE_SURFACE"]
@@ -72,14 +70,3 @@ def test_inflation_deck_in_other_units(mesh, tmp_path):
     assert deck.extra["end_time"] == pytest.approx(50.0)
     (_, (t, rate)), = deck.extra["curves"].items()
     assert np.trapz(rate, t) == pytest.approx(1.5e-3)     # 1.5 g in kg
-
-
-def test_writers_import_without_freecad_or_qt():
-    code = ("import sys\n"
-            "import freecad.airbagfold.io.formats, freecad.airbagfold.io.lsdyna_inflation\n"
-            "bad = [m for m in sys.modules if m.split('.')[0] in "
-            "('FreeCAD', 'FreeCADGui', 'Part', 'Fem', 'PySide', 'PySide2', 'PyQt5')]\n"
-            "print(bad); sys.exit(1 if bad else 0)\n")
-    result = subprocess.run([sys.executable, "-c", code], cwd=REPO, capture_output=True,
-                            text=True, env={"PYTHONPATH": REPO, "PATH": "/usr/bin:/bin"})
-    assert result.returncode == 0, result.stdout + result.stderr

@@ -55,7 +55,7 @@ from .layered_mesh import KIND_BEND, KIND_RIM, LayeredMesh
 from .quality import aspect_ratio, characteristic_length, scaled_jacobian, warpage_deg
 from .relocate import SourceMap, relocate
 from .strip_collapse import ring_merges, strip_rings
-from .topology import directed_edges
+from .topology import directed_edges, node_elements
 
 DEFAULT_BEND_ROWS = 4          # rows per half turn kept in a bend (the fold's default)
 DEFAULT_TOLERANCE = 0.05       # mm, distance of the coarse surface from the input
@@ -153,18 +153,6 @@ def _node_features(elements, group, n_nodes):
         ok = valid[:, col]
         np.bitwise_or.at(bits, elements[ok, col], np.int64(1) << (group[ok] % 63))
     return degree, bits, uniq[feature]
-
-
-def _star_csr(elements, n_nodes):
-    """Elements at each node: (start, element ids sorted by node)."""
-    rows = np.repeat(np.arange(len(elements)), 4)
-    nodes = elements.ravel()
-    ok = nodes >= 0
-    rows, nodes = rows[ok], nodes[ok]
-    order = np.argsort(nodes, kind="stable")
-    start = np.zeros(n_nodes + 1, dtype=np.int64)
-    np.cumsum(np.bincount(nodes, minlength=n_nodes), out=start[1:])
-    return start, rows[order]
 
 
 def _element_metrics(pos, ref, el):
@@ -378,7 +366,7 @@ def _merge_pass(pos, ref, el, part, kind, spec, skip):
     if not len(cand):
         return el, part, kind, none
     degree, bits, feature_keys = _node_features(el, group, n_nodes)
-    start, star = _star_csr(el, n_nodes)
+    start, star = node_elements(el, n_nodes)
     tests, ci, nodes_of_star, e, new_el, alive = _check(
         pos, ref, el, cand, start, star, degree, bits, feature_keys, n_nodes, spec,
         kind == KIND_BEND)
@@ -485,7 +473,7 @@ def _strip_pass(pos, ref, el, part, kind, spec, frozen):
         return el, part, kind, 0
     group = part.astype(np.int64) * 8 + kind.astype(np.int64)
     degree, bits, feature_keys = _node_features(el, group, n)
-    start, star = _star_csr(el, n)
+    start, star = node_elements(el, n)
     # candidates: each ring collapsed towards either side
     rems, kepts, owners, ring_of = [], [], [], []
     for r, (chain, k0) in enumerate(rings):

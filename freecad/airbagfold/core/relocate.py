@@ -18,6 +18,7 @@ from scipy.spatial import cKDTree
 
 from .geometry import element_normals
 from .quality import characteristic_length, scaled_jacobian, warpage_deg
+from .topology import node_elements
 
 PLANAR_COS = 1.0 - 1e-10       # the star's elements share one plane (to ~1e-5 rad)
 FLAT_WARPAGE = 1e-3            # degrees: a quad this warped counts as planar
@@ -26,18 +27,6 @@ GAIN = 1.02                    # a move must raise the star's least length by 2 
 MIN_JACOBIAN = 0.15            # a move keeps the star's scaled Jacobian above this, or its worst
 INSIDE_TOL = 1e-9              # least barycentric weight of a point inside a triangle
 PLANE_TOL = 1e-7               # mm, a point this close to a triangle's plane lies on it
-
-
-def _csr(el, n_nodes):
-    """Elements at each node: (start, element ids sorted by node)."""
-    rows = np.repeat(np.arange(len(el)), 4)
-    nodes = el.ravel()
-    ok = nodes >= 0
-    rows, nodes = rows[ok], nodes[ok]
-    order = np.argsort(nodes, kind="stable")
-    start = np.zeros(n_nodes + 1, dtype=np.int64)
-    np.cumsum(np.bincount(nodes, minlength=n_nodes), out=start[1:])
-    return start, rows[order]
 
 
 def _rows(start, star, nodes):
@@ -122,7 +111,7 @@ def relocate(pos, ref, el, movable, line, short, source, passes=6):
     n = len(pos)
     pos, ref = pos.copy(), ref.copy()
     moved = np.zeros(n, dtype=bool)
-    start, star = _csr(el, n)
+    start, star = node_elements(el, n)
     el4 = np.where(el >= 0, el, el[:, :1])
     for _ in range(passes):
         cl = characteristic_length(pos, el)

@@ -107,3 +107,16 @@ def used_nodes_mask(elements, n_nodes):
     idx = elements[elements >= 0]
     mask[idx] = True
     return mask
+
+
+def node_elements(elements, n_nodes):
+    """Elements at each node, CSR-like: element ids sorted by node, node k's from start[k]
+    to start[k + 1]."""
+    rows = np.repeat(np.arange(len(elements)), 4)
+    nodes = elements.ravel()
+    ok = nodes >= 0
+    rows, nodes = rows[ok], nodes[ok]
+    order = np.argsort(nodes, kind="stable")
+    start = np.zeros(n_nodes + 1, dtype=np.int64)
+    np.cumsum(np.bincount(nodes, minlength=n_nodes), out=start[1:])
+    return start, rows[order]
