@@ -271,10 +271,10 @@ def penetrating_pairs(folded, before, max_pairs=None, stationary_candidates=None
     moved_el = (moved[safe] & valid).any(axis=1)
     if not moved_el.any():
         return np.zeros((0, 2), dtype=np.int64)
-    corners = folded.positions[safe]
-    lo = np.where(valid[..., None], corners, np.inf).min(axis=1)
-    hi = np.where(valid[..., None], corners, -np.inf).max(axis=1)
     if stationary_candidates is None:
+        corners = folded.positions[safe]
+        lo = np.where(valid[..., None], corners, np.inf).min(axis=1)
+        hi = np.where(valid[..., None], corners, -np.inf).max(axis=1)
         box_lo, box_hi = lo[moved_el].min(axis=0), hi[moved_el].max(axis=0)
         stationary_candidates = np.all((hi >= box_lo) & (lo <= box_hi), axis=1)
     near = moved_el | stationary_candidates
