@@ -9,6 +9,7 @@ import os
 import re
 
 from .core.errors import AirbagFoldError
+from .io.options import ExportOptions
 
 DEFAULT_GAP = 0.4            # mm
 DEFAULT_ELEMENTS = "quad"
@@ -138,7 +139,7 @@ def _coarsen(value, where):
 def parse_plan(data, base_dir="."):
     """Validate a plan (already decoded from JSON); returns it with defaults filled in."""
     _keys(data, "plan", required=("name", "bag", "mesh"),
-          optional=("folds", "coarsen", "export"))
+          optional=("folds", "coarsen", "export", "export_options"))
     name = _string(data["name"], "plan.name")
     if not re.fullmatch(r"[A-Za-z0-9_][A-Za-z0-9_.-]*", name):
         raise PlanError(f"plan.name: {name!r} must be a file name "
@@ -167,7 +168,27 @@ def parse_plan(data, base_dir="."):
         raise PlanError(f"plan.export: expected a list, got {json.dumps(exports)}")
     plan["export"] = [_string(e, f"plan.export[{i}]", EXPORT_FORMATS)
                       for i, e in enumerate(exports)]
+    plan["export_options"] = _export_options(data.get("export_options", {}),
+                                             "plan.export_options")
+    others = sorted(set(plan["export"]) - {"k"})
+    if plan["export_options"].get("inflation") and others:
+        raise PlanError(f"plan.export_options.inflation: inflation decks are LS-DYNA only, "
+                        f"but the plan also exports {', '.join(others)}")
     return plan
+
+
+def _export_options(value, where):
+    """Options of every export (the fields of io.options.ExportOptions), checked now so
+    that a bad value stops the plan before anything is built."""
+    if not isinstance(value, dict):
+        raise PlanError(f"{where}: expected an object, got {json.dumps(value)}")
+    options = {k: (tuple(v) if k == "units" and isinstance(v, list) else v)
+               for k, v in value.items()}
+    try:
+        ExportOptions.of(**options)
+    except AirbagFoldError as exc:
+        raise PlanError(f"{where}: {exc}") from None
+    return options
 
 
 def load_plan(path):

@@ -112,7 +112,8 @@ def run_plan(plan, out_dir, progress=_console_progress, pictures=True):
         outputs = [f"{name}.FCStd"]
         for fmt in dict.fromkeys(plan["export"]):       # each format once, in plan order
             deck = f"{name}.{fmt}"
-            formats.write(api.layered_mesh(mesh), os.path.join(staging, deck), fmt, title=name)
+            options = {"title": name, **plan.get("export_options", {})}
+            formats.write(api.layered_mesh(mesh), os.path.join(staging, deck), fmt, **options)
             outputs.append(deck)
         with atomic_write(os.path.join(staging, "report.json"), encoding="utf-8") as handle:
             json.dump(report, handle, indent=2)

@@ -139,6 +139,23 @@ def test_plan_exports_every_format(tmp_path):
         assert len(deck.nodes) == report["nodes"] and len(deck.elements) == report["elements"]
 
 
+def test_plan_export_options_reach_every_deck(tmp_path):
+    """Offsets, units and title from the plan's export_options, read back independently."""
+    plan = {"name": "small", "bag": {"outline": {"rectangle": {"width": 200, "height": 120}}},
+            "mesh": {"size": 20}, "export": ["k", "rad"],
+            "export_options": {"node_offset": 100000, "element_offset": 200000,
+                               "part_offset": 10, "units": ["mm", "kg", "ms"],
+                               "title": "Driver bag"}}
+    report = run_plan(parse_plan(plan), str(tmp_path), progress=lambda message: None,
+                      pictures=False)
+    for fmt in ("k", "rad"):
+        deck = READERS[fmt](str(tmp_path / f"small.{fmt}"))
+        assert min(deck.nodes) == 100001 and max(deck.nodes) == 100000 + report["nodes"]
+        assert min(deck.elements) == 200001
+        assert sorted({part for part, _ in deck.elements.values()}) == [11, 12, 13]
+    assert "Driver bag" in (tmp_path / "small.k").read_text()
+
+
 def test_plan_refuses_an_unknown_format(tmp_path):
     plan = {"name": "small", "bag": {"outline": {"disc": {"diameter": 200}}},
             "mesh": {"size": 20}, "export": ["k", "ansys"]}

@@ -47,6 +47,12 @@ def with_change(path, value):
      r"plan.bag.outline.polygon.points\[2\]: expected \[x, y\]"),
     (("bag", "outline"), {"sketch": {"file": "nowhere.FCStd"}}, "file 'nowhere.FCStd' not found"),
     (("export",), ["k", "pdf"], r"plan.export\[1\]: 'pdf' is not one of k"),
+    (("export_options",), {"node_ofset": 5}, r"plan.export_options: unknown export option "
+     r"'node_ofset'"),
+    (("export_options",), {"node_offset": -1}, r"plan.export_options: node_offset must be a "
+     r"whole number >= 0, got -1"),
+    (("export_options",), {"units": ["in", "lb", "s"]}, r"plan.export_options: units"),
+    (("export_options",), [1], r"plan.export_options: expected an object"),
     (("name",), "../evil", "must be a file name"),
     (("folds",), [{"point": [0, 0], "direction": [0, 0], "width": 4, "side": "left",
                    "sense": "clockwise"}], r"plan.folds\[0\].direction: must not be \[0, 0\]"),
@@ -78,3 +84,13 @@ def test_sketch_file_is_resolved_relative_to_the_plan(tmp_path):
     plan = load_plan(str(plan_file))
     assert plan["bag"]["outline"]["sketch"] == {"file": str(tmp_path / "outline.FCStd"),
                                                 "name": "Sketch"}
+
+
+def test_inflation_only_with_lsdyna_alone():
+    plan = with_change(("export_options",), {"inflation": True, "node_offset": 7})
+    assert parse_plan(plan, base_dir="/nonexistent")["export_options"] == {
+        "inflation": True, "node_offset": 7}
+    plan["export"] = ["k", "pc"]
+    with pytest.raises(PlanError, match=r"plan.export_options.inflation: inflation decks are "
+                       r"LS-DYNA only, but the plan also exports pc"):
+        parse_plan(plan, base_dir="/nonexistent")
