@@ -17,6 +17,8 @@ REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
 sys.path.insert(0, os.path.join(REPO, "benchmarks"))
 
+from fold_benchmark import mesh_in_child  # noqa: E402
+
 
 def check_bag(path):
     from fold_benchmark import PAPER_FOLDS
@@ -52,9 +54,7 @@ def main():
     with tempfile.TemporaryDirectory() as folder:
         for size in args.sizes:
             path = os.path.join(folder, f"bag_{size}.npz")
-            subprocess.run([sys.executable, os.path.join(REPO, "benchmarks", "fold_benchmark.py"),
-                            "--child", "mesh", path], check=True, stdout=subprocess.DEVNULL,
-                           env=dict(os.environ, BENCH_SIZE=str(size)))
+            mesh_in_child(size, path)
             out = subprocess.run([sys.executable, __file__, "--child", path], check=True,
                                  capture_output=True, text=True).stdout
             row = json.loads(out.strip().splitlines()[-1])

@@ -38,6 +38,14 @@ def mesh_bag(size, path):
     FreeCAD.closeDocument(doc.Name)
 
 
+def mesh_in_child(size, path):
+    """Mesh the paper's bag at `size` mm into `path` (.npz) in a process of its own (FreeCAD
+    and Gmsh there; the caller's memory and timing stay its own)."""
+    subprocess.run([sys.executable, os.path.abspath(__file__), "--child", "mesh", path],
+                   check=True, env=dict(os.environ, BENCH_SIZE=str(size)),
+                   stdout=subprocess.DEVNULL)
+
+
 def fold_bag(path, check, relax, solver):
     from freecad.airbagfold.core import relax as relaxation
     from freecad.airbagfold.core.fold import FoldSpec, fold
@@ -96,9 +104,8 @@ def main():
     with tempfile.TemporaryDirectory() as folder:
         for size in args.sizes:
             path = os.path.join(folder, f"bag_{size}.npz")
-            env = dict(os.environ, BENCH_SIZE=str(size))
-            subprocess.run([sys.executable, __file__, "--child", "mesh", path], check=True,
-                           env=env, stdout=subprocess.DEVNULL)
+            mesh_in_child(size, path)
+            env = dict(os.environ)
             env["BENCH_CHECK"] = "0" if args.no_check else "1"
             env["BENCH_RELAX"] = "1" if args.relax else "0"
             env["BENCH_SOLVER"] = args.relax_solver

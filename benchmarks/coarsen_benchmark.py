@@ -1,0 +1,79 @@
+"""Benchmark: Coarsen at defaults after the demo's four folds, at the demo's mesh size and
+finer.
+
+Run: tools/freecad-python benchmarks/coarsen_benchmark.py [--sizes 10 4.4]
+Meshes come from real Gmsh through FreeCAD (fold_benchmark.py's child process); each size
+is folded and coarsened in a process of its own. Prints the element counts (unfolded,
+folded, coarsened, and the coarsened count over the unfolded one: issue target 1.2 x), the
+least characteristic length of the non-rim elements (target a fifth of the mesh size), the
+area change, the coarsening time, and the coarsened elements and fabric area per kind.
+"""
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, REPO)
+sys.path.insert(0, os.path.join(REPO, "benchmarks"))
+
+from fold_benchmark import PAPER_FOLDS, mesh_in_child  # noqa: E402
+
+
+def coarsen_bag(path, size):
+    from freecad.airbagfold.core.coarsen import CoarsenSpec, coarsen
+    from freecad.airbagfold.core.fold import FoldSpec, fold
+    from freecad.airbagfold.core.geometry import element_areas
+    from freecad.airbagfold.core.layered_mesh import KIND_NAMES, KIND_RIM, LayeredMesh
+    from freecad.airbagfold.core.quality import characteristic_length
+    flat = LayeredMesh.load(path)
+    folded = flat
+    for p, d, side, sense in PAPER_FOLDS:
+        folded = fold(folded, FoldSpec(p, d, 4.0, side, sense))
+    started = time.perf_counter()
+    coarse, _ = coarsen(folded, CoarsenSpec(target_size=size))
+    seconds = time.perf_counter() - started
+    not_rim = coarse.kind != KIND_RIM
+    area = element_areas(coarse.positions, coarse.elements).sum()
+    ref = element_areas(coarse.reference, coarse.elements).sum()
+    areas = element_areas(coarse.reference, coarse.elements)
+    by_kind = {name: [int((coarse.kind == code).sum()), float(areas[coarse.kind == code].sum())]
+               for code, name in KIND_NAMES.items()}
+    return {"by_kind": by_kind, "unfolded": flat.n_elements, "folded": folded.n_elements,
+            "coarsened": coarse.n_elements, "seconds": seconds,
+            "least_length": float(characteristic_length(
+                coarse.positions, coarse.elements[not_rim]).min()),
+            "area_change_percent": float(100 * (area - ref) / ref)}
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--sizes", type=float, nargs="+", default=[10.0, 4.4],
+                        help="element sizes in mm (10: the demo's)")
+    parser.add_argument("--child", nargs=2, help=argparse.SUPPRESS)
+    args = parser.parse_args()
+    if args.child:
+        print(json.dumps(coarsen_bag(args.child[0], float(args.child[1]))))
+        return
+    with tempfile.TemporaryDirectory() as folder:
+        for size in args.sizes:
+            path = os.path.join(folder, f"bag_{size}.npz")
+            mesh_in_child(size, path)
+            out = subprocess.run([sys.executable, __file__, "--child", path, str(size)],
+                                 check=True, capture_output=True, text=True).stdout
+            row = json.loads(out.strip().splitlines()[-1])
+            print(f"size {size:4.1f} mm: {row['unfolded']} unfolded, {row['folded']} folded, "
+                  f"{row['coarsened']} coarsened elements "
+                  f"({row['coarsened'] / row['unfolded']:.2f} x unfolded) in "
+                  f"{row['seconds']:.1f} s; least characteristic length "
+                  f"{row['least_length']:.3f} mm; area change "
+                  f"{row['area_change_percent']:+.6f} %; by kind (elements, mm^2): "
+                  + ", ".join(f"{k} {n} {a:.0f}" for k, (n, a) in row["by_kind"].items()),
+                  flush=True)
+
+
+if __name__ == "__main__":
+    main()

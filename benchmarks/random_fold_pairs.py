@@ -1,0 +1,63 @@
+"""Probe: two random folds of a small bag, many times; how often a valid mesh, a refusal,
+or an area change beyond the 0.02 % target comes out.
+
+Run: tools/freecad-python benchmarks/random_fold_pairs.py [--pairs 60] [--seed 7]
+A 300 x 200 mm bag (10 mm quads, 0.4 mm gap) in plain numpy (no FreeCAD); lines at random
+angles through points up to 50 mm from the centre, width 2 or 4 mm, random side and sense.
+A result is valid when closed, consistently oriented and free of self-intersections.
+"""
+import argparse
+import os
+import sys
+
+import numpy as np
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path[:0] = [REPO, os.path.join(REPO, "tests", "core")]
+
+from freecad.airbagfold.core import geometry, topology  # noqa: E402
+from freecad.airbagfold.core.bag_assembly import assemble_bag  # noqa: E402
+from freecad.airbagfold.core.errors import AirbagFoldError  # noqa: E402
+from freecad.airbagfold.core.fold import FoldSpec, fold  # noqa: E402
+from freecad.airbagfold.core.intersect import self_intersections  # noqa: E402
+from meshes import two_panels  # noqa: E402
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--pairs", type=int, default=60)
+    parser.add_argument("--seed", type=int, default=7)
+    args = parser.parse_args()
+    pos, el = two_panels(30, 20, 300.0, 200.0, 0.4)
+    bag = assemble_bag(pos, el, gap=0.4, size=10.0)
+    rng = np.random.default_rng(args.seed)
+    counts = {"valid": 0, "refused": 0, "invalid": 0, "area beyond 0.02 %": 0}
+    for k in range(args.pairs):
+        mesh, lines = bag, []
+        try:
+            for _ in range(2):
+                angle, offset = rng.uniform(0, np.pi), rng.uniform(-50, 50)
+                d = (np.cos(angle), np.sin(angle))
+                lines.append(f"{np.degrees(angle):.1f} deg at {offset:+.1f} mm")
+                mesh = fold(mesh, FoldSpec((-d[1] * offset, d[0] * offset), d,
+                                           float(rng.choice([2.0, 4.0])),
+                                           str(rng.choice(["left", "right"])),
+                                           str(rng.choice(["clockwise", "anticlockwise"]))))
+        except AirbagFoldError:
+            counts["refused"] += 1
+            continue
+        edges = topology.edge_use_report(mesh.elements, mesh.n_nodes)
+        valid = (edges["boundary_edges"] == 0 and edges["nonmanifold_edges"] == 0
+                 and topology.inconsistent_edge_count(mesh.elements, mesh.n_nodes) == 0
+                 and len(self_intersections(mesh, max_pairs=1)) == 0)
+        counts["valid" if valid else "invalid"] += 1
+        change = (geometry.element_areas(mesh.positions, mesh.elements).sum()
+                  / geometry.element_areas(mesh.reference, mesh.elements).sum() - 1)
+        if abs(change) > 2e-4:
+            counts["area beyond 0.02 %"] += 1
+            print(f"pair {k}: area change {100 * change:+.3f} % (lines {'; '.join(lines)})")
+    print(", ".join(f"{name}: {count}" for name, count in counts.items()))
+
+
+if __name__ == "__main__":
+    main()
