@@ -17,7 +17,7 @@ from independent import (characteristic_length, edge_check, polygon_area, polygo
 from independent_intersect import count_self_intersections, min_clearance
 
 from conftest import REPO
-from persistence import assert_reopens_identical
+from persistence import assert_reopens_identical, reopened
 
 PAPER = os.path.join(REPO, "examples", "paper_case_study.json")
 MESH_SIZE = 10.0
@@ -177,16 +177,7 @@ def test_check_reopens_with_its_report(chain, doc, tmp_path, freecad):
     check = chain[3]
     before = api.check_report(check)
     offending = list(check.OffendingElements)
-    path = str(tmp_path / "checked.FCStd")
-    doc.saveAs(path)
-    name = check.Name
-    freecad.closeDocument(doc.Name)
-    reopened = freecad.openDocument(path)
-    try:
-        again = reopened.getObject(name)
-        assert "Touched" not in again.State and "Invalid" not in again.State
+    with reopened(freecad, doc, check, str(tmp_path / "checked.FCStd")) as again:
         assert api.check_report(again) == before
         assert list(again.OffendingElements) == offending
         assert again.MinTimeStep == pytest.approx(before["min_time_step_s"])
-    finally:
-        freecad.closeDocument(reopened.Name)

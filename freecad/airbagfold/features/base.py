@@ -4,7 +4,11 @@ import tempfile
 
 import FreeCAD
 
+from ..core.errors import AirbagFoldError
+from ..core.geometry import element_areas
 from ..core.layered_mesh import LayeredMesh
+from ..core.report import layer_count
+from ..femmesh_convert import to_femmesh
 
 
 class Stateless:
@@ -104,3 +108,28 @@ class LayeredMeshStore:
 
 
 _cache = {}
+
+
+def base_mesh(obj):
+    """The layered mesh of obj.Base; an error naming obj when there is none."""
+    if obj.Base is None:
+        raise AirbagFoldError(f"{obj.Label}: no Base mesh is linked")
+    mesh = LayeredMeshStore.load(obj.Base)
+    if mesh is None:
+        raise AirbagFoldError(f"{obj.Label}: the Base '{obj.Base.Label}' has no mesh")
+    return mesh
+
+
+def store_mesh_result(obj, mesh):
+    """A mesh feature's result: its layered data, its FemMesh and the figures every mesh
+    result shows (AreaChange %, LayerCount, Extent mm, NodeCount, ElementCount)."""
+    LayeredMeshStore.store(obj, mesh)
+    obj.FemMesh = to_femmesh(mesh)
+    area = element_areas(mesh.positions, mesh.elements).sum()
+    ref = element_areas(mesh.reference, mesh.elements).sum()
+    obj.AreaChange = float(100.0 * (area - ref) / ref)
+    obj.LayerCount = layer_count(mesh)
+    lo, hi = mesh.positions.min(axis=0), mesh.positions.max(axis=0)
+    obj.Extent = FreeCAD.Vector(*(hi - lo))
+    obj.NodeCount = mesh.n_nodes
+    obj.ElementCount = mesh.n_elements

@@ -14,7 +14,7 @@ import numpy as np
 from ..core.check import CheckSpec, check_mesh
 from ..core.errors import AirbagFoldError
 from ..core.quality import FABRIC_E, FABRIC_NU, FABRIC_RHO
-from .base import FeatureProxy, LayeredMeshStore, add_property
+from .base import FeatureProxy, add_property, base_mesh
 
 # (property, type, documentation, figure getter)
 RESULTS = (
@@ -86,11 +86,7 @@ class Check(FeatureProxy):
                          clearance_separation=float(obj.ClearanceSeparation.Value))
 
     def execute(self, obj):
-        if obj.Base is None:
-            raise AirbagFoldError(f"{obj.Label}: no Base mesh is linked")
-        mesh = LayeredMeshStore.load(obj.Base)
-        if mesh is None:
-            raise AirbagFoldError(f"{obj.Label}: the Base '{obj.Base.Label}' has no mesh")
+        mesh = base_mesh(obj)
         started = time.perf_counter()
         try:
             figures, _, offending = check_mesh(mesh, self.spec(obj))

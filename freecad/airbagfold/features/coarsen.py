@@ -7,16 +7,11 @@ state with the reason; its Base is untouched.
 """
 import time
 
-import FreeCAD
-
 from ..core.coarsen import DEFAULT_BEND_ROWS, DEFAULT_TOLERANCE, CoarsenSpec, coarsen
 from ..core.errors import AirbagFoldError
-from ..core.geometry import element_areas
 from ..core.layered_mesh import KIND_RIM
 from ..core.quality import characteristic_length
-from ..core.report import layer_count
-from ..femmesh_convert import to_femmesh
-from .base import FeatureProxy, LayeredMeshStore, add_property
+from .base import FeatureProxy, LayeredMeshStore, add_property, base_mesh, store_mesh_result
 
 
 def upstream_element_size(obj):
@@ -74,11 +69,7 @@ class Coarsen(FeatureProxy):
                            tolerance=float(obj.Tolerance.Value))
 
     def execute(self, obj):
-        if obj.Base is None:
-            raise AirbagFoldError(f"{obj.Label}: no Base mesh is linked")
-        base = LayeredMeshStore.load(obj.Base)
-        if base is None:
-            raise AirbagFoldError(f"{obj.Label}: the Base '{obj.Base.Label}' has no mesh")
+        base = base_mesh(obj)
         started = time.perf_counter()
         try:
             mesh, _ = coarsen(base, self.spec(obj))
@@ -87,17 +78,8 @@ class Coarsen(FeatureProxy):
             raise AirbagFoldError(message if message.startswith(obj.Label)
                                   else f"{obj.Label}: {message}") from None
         obj.CoarsenSeconds = time.perf_counter() - started
-        LayeredMeshStore.store(obj, mesh)
-        obj.FemMesh = to_femmesh(mesh)
-        area = element_areas(mesh.positions, mesh.elements).sum()
-        ref = element_areas(mesh.reference, mesh.elements).sum()
-        obj.AreaChange = float(100.0 * (area - ref) / ref)
+        store_mesh_result(obj, mesh)
         obj.ElementsBefore = base.n_elements
-        obj.ElementCount = mesh.n_elements
-        obj.NodeCount = mesh.n_nodes
         panels = mesh.kind != KIND_RIM     # the rim strip is one gap high by construction
         cl = characteristic_length(mesh.positions, mesh.elements[panels])
         obj.MinCharacteristicLength = float(cl.min()) if len(cl) else 0.0
-        obj.LayerCount = layer_count(mesh)
-        lo, hi = mesh.positions.min(axis=0), mesh.positions.max(axis=0)
-        obj.Extent = FreeCAD.Vector(*(hi - lo))

@@ -14,11 +14,8 @@ import FreeCAD
 from ..core.errors import AirbagFoldError
 from ..core.fold import (DEFAULT_BEND_RESOLUTION, DEFAULT_CLEARANCE, SENSES, SIDES, FoldSpec,
                          fold)
-from ..core.report import layer_count
-from ..core.geometry import element_areas
-from ..femmesh_convert import to_femmesh
 from . import fold_line
-from .base import FeatureProxy, LayeredMeshStore, add_property
+from .base import FeatureProxy, LayeredMeshStore, add_property, base_mesh, store_mesh_result
 
 DEFAULT_WIDTH = 4.0  # mm
 
@@ -108,24 +105,11 @@ class Fold(FeatureProxy):
 
     def execute(self, obj):
         self.follow_line_source(obj)
-        if obj.Base is None:
-            raise AirbagFoldError(f"{obj.Label}: no Base mesh is linked")
-        base = LayeredMeshStore.load(obj.Base)
-        if base is None:
-            raise AirbagFoldError(f"{obj.Label}: the Base '{obj.Base.Label}' has no mesh")
+        base = base_mesh(obj)
         started = time.perf_counter()
         try:
             mesh = fold(base, self.spec(obj))
         except AirbagFoldError as exc:
             raise AirbagFoldError(f"{obj.Label}: {exc}") from None
         obj.FoldSeconds = time.perf_counter() - started
-        LayeredMeshStore.store(obj, mesh)
-        obj.FemMesh = to_femmesh(mesh)
-        area = element_areas(mesh.positions, mesh.elements).sum()
-        ref = element_areas(mesh.reference, mesh.elements).sum()
-        obj.AreaChange = float(100.0 * (area - ref) / ref)
-        obj.LayerCount = layer_count(mesh)
-        lo, hi = mesh.positions.min(axis=0), mesh.positions.max(axis=0)
-        obj.Extent = FreeCAD.Vector(*(hi - lo))
-        obj.NodeCount = mesh.n_nodes
-        obj.ElementCount = mesh.n_elements
+        store_mesh_result(obj, mesh)
