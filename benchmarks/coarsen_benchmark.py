@@ -8,7 +8,7 @@ folded, coarsened, and the coarsened count over the unfolded one: issue target 1
 least characteristic length of the non-rim elements (target a fifth of the mesh size), the
 area change, the coarsening time, and the coarsened elements and fabric area per kind.
 --rows N folds with N chords per half turn and coarsens with BendRows N (default: both at
-their defaults).
+their defaults); --remesh re-meshes the refined planar facets through Gmsh first.
 """
 import argparse
 import json
@@ -24,7 +24,7 @@ sys.path.insert(0, os.path.join(REPO, "benchmarks"))
 from fold_benchmark import PAPER_FOLDS, child_row, mesh_in_child  # noqa: E402
 
 
-def coarsen_bag(path, size, rows=None):
+def coarsen_bag(path, size, rows=None, remesh=False):
     from freecad.airbagfold.core.coarsen import CoarsenSpec, coarsen
     from freecad.airbagfold.core.fold import FoldSpec, fold
     from freecad.airbagfold.core.geometry import element_areas
@@ -37,7 +37,7 @@ def coarsen_bag(path, size, rows=None):
         folded = fold(folded, FoldSpec(p, d, 4.0, side, sense, **extra))
     started = time.perf_counter()
     extra = {} if rows is None else {"bend_rows": rows}
-    coarse, _ = coarsen(folded, CoarsenSpec(target_size=size, **extra))
+    coarse, _ = coarsen(folded, CoarsenSpec(target_size=size, remesh=remesh, **extra))
     seconds = time.perf_counter() - started
     not_rim = coarse.kind != KIND_RIM
     area = element_areas(coarse.positions, coarse.elements).sum()
@@ -58,16 +58,21 @@ def main():
                         help="element sizes in mm (10: the demo's)")
     parser.add_argument("--rows", type=int, default=None,
                         help="chords per half turn of the folds and BendRows of the Coarsen")
+    parser.add_argument("--remesh", action="store_true",
+                        help="re-mesh the refined planar facets through Gmsh first "
+                             "(CoarsenSpec.remesh, experimental)")
     parser.add_argument("--child", nargs=2, help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.child:
-        print(json.dumps(coarsen_bag(args.child[0], float(args.child[1]), args.rows)))
+        print(json.dumps(coarsen_bag(args.child[0], float(args.child[1]), args.rows,
+                                     args.remesh)))
         return
     with tempfile.TemporaryDirectory() as folder:
         for size in args.sizes:
             path = os.path.join(folder, f"bag_{size}.npz")
             mesh_in_child(size, path)
             rows = [] if args.rows is None else ["--rows", str(args.rows)]
+            rows += ["--remesh"] if args.remesh else []
             row = child_row(__file__, ["--child", path, str(size)] + rows)
             print(f"size {size:4.1f} mm: {row['unfolded']} unfolded, {row['folded']} folded, "
                   f"{row['coarsened']} coarsened elements "

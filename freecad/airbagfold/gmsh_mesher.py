@@ -1,4 +1,6 @@
 """Shell mesh of a bag's shape through FreeCAD FEM's Gmsh tools (real Gmsh)."""
+import shutil
+
 import FreeCAD
 
 from .core.errors import AirbagFoldError
@@ -35,6 +37,17 @@ def configure(gmsh_obj, size, quads):
         current = getattr(current, "Value", current)
         if current != value:
             setattr(gmsh_obj, name, value)
+
+
+def gmsh_binary():
+    """The Gmsh executable FEM's preferences name, else the one on PATH (what FEM uses
+    with its standard location)."""
+    prefs = FreeCAD.ParamGet("User parameter:BaseApp/Preferences/Mod/Fem/Gmsh")
+    if not prefs.GetBool("UseStandardGmshLocation", True):
+        path = prefs.GetString("gmshBinaryPath", "")
+        if path:
+            return path
+    return shutil.which("gmsh") or "gmsh"
 
 
 GMSH_ATTEMPTS = 3   # Debian's Gmsh 4.8.4 now and then exits without writing the mesh

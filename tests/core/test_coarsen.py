@@ -111,12 +111,14 @@ def test_nodes_keep_or_take_their_exact_reference(which, folded_bag, coarse, obl
     folded_bag, (out, info) = ((folded_bag, coarse) if which == "folded"
                                else (oblique_bag, coarsen(oblique_bag, CoarsenSpec(10.0))))
     # an output node is an input node, position and reference together, or a node moved
-    # within the fabric whose reference is that of the material point it now lies on
+    # within the fabric or made by the facet re-mesh whose reference is that of the
+    # material point it lies on
     key = {tuple(np.round(np.concatenate([p, r]), 9)) for p, r in
            zip(folded_bag.positions, folded_bag.reference)}
     moved = [i for i, (p, r) in enumerate(zip(out.positions, out.reference))
              if tuple(np.round(np.concatenate([p, r]), 9)) not in key]
-    assert len(moved) == info["moved_nodes"]
+    # (a new node may fall on an input node)
+    assert info["moved_nodes"] <= len(moved) <= info["moved_nodes"] + info["new_nodes"]
     if which == "oblique":
         assert len(moved) > 0          # slivers beside the oblique cut were relocated
     # moving along the surface keeps the area, folded and reference

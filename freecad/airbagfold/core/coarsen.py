@@ -43,12 +43,18 @@ offending elements' nodes (and the ring around them) held.  OpenMesh's decimater
 collapses edges one at a time through a heap and turns a collapsed quad side into a
 triangle without a way back, and it knows nothing of reference positions or feature
 lines; this numpy version keeps those rules and tests all candidates of a pass at once.
+
+With spec.remesh (experimental, off by default), the planar facets that the fold refined
+are first meshed anew through Gmsh in the reference plane (facet_remesh): the same
+surface, the cut's slivers and fans replaced by elements of the target size, bend rows
+that are four-sided strips made one row of quads; the merges then work on the result.
 """
 from dataclasses import dataclass
 
 import numpy as np
 
 from .errors import AirbagFoldError
+from .facet_remesh import remesh_facets
 from .geometry import element_areas, element_normals, element_side_lengths
 from .intersect import closest_points_on_triangles, self_intersections
 from .layered_mesh import KIND_BEND, KIND_RIM, LayeredMesh
@@ -85,6 +91,7 @@ class CoarsenSpec:
     target_size: float
     bend_rows: int = DEFAULT_BEND_ROWS
     tolerance: float = DEFAULT_TOLERANCE
+    remesh: bool = False        # re-mesh refined planar facets through Gmsh first (experimental)
 
     def validate(self):
         if not np.isfinite(self.target_size) or self.target_size <= 0:
@@ -616,20 +623,27 @@ def _compact(pos, ref, el):
     return pos[used], ref[used], np.where(el >= 0, new[np.maximum(el, 0)], -1), np.flatnonzero(used)
 
 
-def coarsen(mesh, spec, check_penetration=True):
+def coarsen(mesh, spec, check_penetration=True, gmsh="gmsh"):
     """The coarsened LayeredMesh (a new object; `mesh` is not changed) and a dict of what
     was done.  Kept nodes keep their index order; removed nodes are merged into neighbours;
-    relocated nodes (info["moved_nodes"]) moved along the surface and carry the exact
-    reference of their new place.
+    relocated nodes (info["moved_nodes"]) moved along the surface and the re-mesh's new
+    nodes (info["new_nodes"]) carry the exact reference of their place.
     With check_penetration, a result that intersects itself where its input did not is
     coarsened again with the nodes of the offending elements held, and refused if it still
     does."""
     spec.validate()
+    elements_before = mesh.n_elements
     if mesh.n_elements == 0:
         raise AirbagFoldError("the mesh to coarsen has no elements")
-    frozen = np.zeros(mesh.n_nodes, dtype=bool)
     if _bad_elements(mesh.elements, mesh.n_nodes).any():
         raise AirbagFoldError("the mesh to coarsen is not closed and consistently oriented")
+    original = mesh
+    remeshed = {"facets": 0, "strips": 0, "input_node": np.arange(mesh.n_nodes)}
+    if spec.remesh:
+        # the same surface with the fold's slivers and fans replaced by target-size
+        # elements; the merges below then work on what the re-mesh kept
+        mesh, remeshed = remesh_facets(original, spec.target_size, gmsh)
+    frozen = np.zeros(mesh.n_nodes, dtype=bool)
     for attempt in range(MAX_ATTEMPTS):
         el, part, kind = mesh.elements.copy(), mesh.part.copy(), mesh.kind.copy()
         pos, ref = mesh.positions, mesh.reference
@@ -642,7 +656,8 @@ def coarsen(mesh, spec, check_penetration=True):
         # merges, then slivers relocated within their plane, which frees further merges
         dirty = np.ones(mesh.n_nodes, dtype=bool)
         passes, moved = 0, np.zeros(mesh.n_nodes, dtype=bool)
-        source = SourceMap(mesh.positions, mesh.reference, mesh.elements)
+        # references of relocated nodes come from the input, where the map is known
+        source = SourceMap(original.positions, original.reference, original.elements)
         for round_ in range(RELOCATE_ROUNDS + 1):
             el, part, kind, count, dirty = _merge_passes(
                 pos, ref, el, part, kind, spec, frozen, dirty, round_ == RELOCATE_ROUNDS)
@@ -672,9 +687,11 @@ def coarsen(mesh, spec, check_penetration=True):
     else:
         raise AirbagFoldError(f"coarsening leaves {len(pairs)} intersecting element pairs "
                               f"even with their nodes held; lower the target size")
-    info = {"merged_nodes": int(mesh.n_nodes - out.n_nodes), "passes": passes,
+    info = {"remeshed_facets": remeshed["facets"], "strips_of_quads": remeshed["strips"],
+            "merged_nodes": int(mesh.n_nodes - out.n_nodes), "passes": passes,
             "strips": strips, "held_nodes": int(frozen.sum()),
             "moved_nodes": int(moved[nodes].sum()),
+            "new_nodes": int(((remeshed["input_node"][nodes] < 0) & ~moved[nodes]).sum()),
             "attempts": attempt + 1,
-            "elements_before": mesh.n_elements, "elements_after": out.n_elements}
+            "elements_before": elements_before, "elements_after": out.n_elements}
     return out, info

@@ -7,6 +7,7 @@ state with the reason; its Base is untouched.
 """
 import time
 
+from .. import gmsh_mesher
 from ..core.coarsen import DEFAULT_BEND_ROWS, DEFAULT_TOLERANCE, CoarsenSpec, coarsen
 from ..core.errors import AirbagFoldError
 from ..core.layered_mesh import KIND_RIM
@@ -72,7 +73,7 @@ class Coarsen(FeatureProxy):
         base = base_mesh(obj)
         started = time.perf_counter()
         try:
-            mesh, _ = coarsen(base, self.spec(obj))
+            mesh, _ = coarsen(base, self.spec(obj), gmsh=gmsh_mesher.gmsh_binary())
         except AirbagFoldError as exc:
             message = str(exc)
             raise AirbagFoldError(message if message.startswith(obj.Label)
