@@ -8,7 +8,7 @@ folded, coarsened, and the coarsened count over the unfolded one: issue target 1
 least characteristic length of the non-rim elements (target a fifth of the mesh size), the
 area change, the coarsening time, and the coarsened elements and fabric area per kind.
 --rows N folds with N chords per half turn and coarsens with BendRows N (default: both at
-their defaults); --remesh re-meshes the refined planar facets through Gmsh first.
+their defaults); --no-remesh coarsens by merges alone (CoarsenSpec(remesh=False)).
 """
 import argparse
 import json
@@ -24,7 +24,7 @@ sys.path.insert(0, os.path.join(REPO, "benchmarks"))
 from fold_benchmark import PAPER_FOLDS, child_row, mesh_in_child  # noqa: E402
 
 
-def coarsen_bag(path, size, rows=None, remesh=False):
+def coarsen_bag(path, size, rows=None, remesh=True):
     from freecad.airbagfold.core.coarsen import CoarsenSpec, coarsen
     from freecad.airbagfold.core.fold import FoldSpec, fold
     from freecad.airbagfold.core.geometry import element_areas
@@ -58,21 +58,20 @@ def main():
                         help="element sizes in mm (10: the demo's)")
     parser.add_argument("--rows", type=int, default=None,
                         help="chords per half turn of the folds and BendRows of the Coarsen")
-    parser.add_argument("--remesh", action="store_true",
-                        help="re-mesh the refined planar facets through Gmsh first "
-                             "(CoarsenSpec.remesh, experimental)")
+    parser.add_argument("--no-remesh", action="store_true",
+                        help="merges only, without the Gmsh re-mesh of the refined facets")
     parser.add_argument("--child", nargs=2, help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.child:
         print(json.dumps(coarsen_bag(args.child[0], float(args.child[1]), args.rows,
-                                     args.remesh)))
+                                     not args.no_remesh)))
         return
     with tempfile.TemporaryDirectory() as folder:
         for size in args.sizes:
             path = os.path.join(folder, f"bag_{size}.npz")
             mesh_in_child(size, path)
             rows = [] if args.rows is None else ["--rows", str(args.rows)]
-            rows += ["--remesh"] if args.remesh else []
+            rows += ["--no-remesh"] if args.no_remesh else []
             row = child_row(__file__, ["--child", path, str(size)] + rows)
             print(f"size {size:4.1f} mm: {row['unfolded']} unfolded, {row['folded']} folded, "
                   f"{row['coarsened']} coarsened elements "

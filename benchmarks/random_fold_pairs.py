@@ -1,11 +1,14 @@
 """Probe: two random folds of a small bag, many times; how often a valid mesh, a refusal,
 or an area change beyond the 0.02 % target comes out.
 
-Run: tools/freecad-python benchmarks/random_fold_pairs.py [--pairs 60] [--seed 7]
+Run: tools/freecad-python benchmarks/random_fold_pairs.py [--pairs 60] [--seed 7] [--coarsen]
 A 300 x 200 mm bag (10 mm quads, 0.4 mm gap) in plain numpy (no FreeCAD); lines at random
 angles through points up to 50 mm from the centre, width 2 or 4 mm, random side and sense.
 A result is valid when closed, consistently oriented and free of self-intersections.
 Each refusal (with its reason) and each area outlier is printed on a line of its own.
+--coarsen also coarsens each valid result at defaults (10 mm, re-mesh through Gmsh
+included): a coarse mesh counts when it is valid the same way and keeps the folded area
+to 1e-5.
 """
 import argparse
 import os
@@ -18,21 +21,34 @@ sys.path[:0] = [REPO, os.path.join(REPO, "tests", "core")]
 
 from freecad.airbagfold.core import geometry, topology  # noqa: E402
 from freecad.airbagfold.core.bag_assembly import assemble_bag  # noqa: E402
+from freecad.airbagfold.core.coarsen import CoarsenSpec, coarsen  # noqa: E402
 from freecad.airbagfold.core.errors import AirbagFoldError  # noqa: E402
 from freecad.airbagfold.core.fold import FoldSpec, fold  # noqa: E402
 from freecad.airbagfold.core.intersect import self_intersections  # noqa: E402
 from meshes import two_panels  # noqa: E402
 
 
+def _closed_and_clean(mesh):
+    edges = topology.edge_use_report(mesh.elements, mesh.n_nodes)
+    return (edges["boundary_edges"] == 0 and edges["nonmanifold_edges"] == 0
+            and topology.inconsistent_edge_count(mesh.elements, mesh.n_nodes) == 0
+            and len(self_intersections(mesh, max_pairs=1)) == 0)
+
+
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--pairs", type=int, default=60)
     parser.add_argument("--seed", type=int, default=7)
+    parser.add_argument("--coarsen", action="store_true",
+                        help="also coarsen every valid result at defaults (Gmsh re-mesh "
+                             "included) and check the coarse mesh the same way")
     args = parser.parse_args()
     pos, el = two_panels(30, 20, 300.0, 200.0, 0.4)
     bag = assemble_bag(pos, el, gap=0.4, size=10.0)
     rng = np.random.default_rng(args.seed)
     counts = {"valid": 0, "refused": 0, "invalid": 0, "area beyond 0.02 %": 0}
+    if args.coarsen:
+        counts.update({"coarsened": 0, "coarsen refused": 0, "coarse invalid": 0})
     for k in range(args.pairs):
         mesh, lines = bag, []
         try:
@@ -48,16 +64,27 @@ def main():
             print(f"pair {k} refused: {str(exc).split(';')[0]} (lines {'; '.join(lines)})")
             counts["refused"] += 1
             continue
-        edges = topology.edge_use_report(mesh.elements, mesh.n_nodes)
-        valid = (edges["boundary_edges"] == 0 and edges["nonmanifold_edges"] == 0
-                 and topology.inconsistent_edge_count(mesh.elements, mesh.n_nodes) == 0
-                 and len(self_intersections(mesh, max_pairs=1)) == 0)
+        valid = _closed_and_clean(mesh)
         counts["valid" if valid else "invalid"] += 1
         change = (geometry.element_areas(mesh.positions, mesh.elements).sum()
                   / geometry.element_areas(mesh.reference, mesh.elements).sum() - 1)
         if abs(change) > 2e-4:
             counts["area beyond 0.02 %"] += 1
             print(f"pair {k}: area change {100 * change:+.3f} % (lines {'; '.join(lines)})")
+        if args.coarsen and valid:
+            try:
+                coarse, _ = coarsen(mesh, CoarsenSpec(10.0))
+            except AirbagFoldError as exc:
+                print(f"pair {k}: coarsening refused: {exc} (lines {'; '.join(lines)})")
+                counts["coarsen refused"] += 1
+                continue
+            good = _closed_and_clean(coarse)
+            shift = (geometry.element_areas(coarse.positions, coarse.elements).sum()
+                     / geometry.element_areas(mesh.positions, mesh.elements).sum() - 1)
+            counts["coarsened" if good and abs(shift) <= 1e-5 else "coarse invalid"] += 1
+            if not good or abs(shift) > 1e-5:
+                print(f"pair {k}: coarse mesh invalid or area moved {100 * shift:+.5f} % "
+                      f"(lines {'; '.join(lines)})")
     print(", ".join(f"{name}: {count}" for name, count in counts.items()))
 
 

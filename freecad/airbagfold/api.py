@@ -182,12 +182,13 @@ def add_fold(base, point=None, direction=None, width=DEFAULT_WIDTH, side="right"
 
 
 def add_coarsen(base, target_size=0.0, bend_rows=DEFAULT_BEND_ROWS,
-                tolerance=DEFAULT_TOLERANCE, name="Coarsen"):
+                tolerance=DEFAULT_TOLERANCE, remesh=True, name="Coarsen"):
     """Coarsen feature after `base` (a Fold, usually the last; any mesh feature works).
 
     target_size: target element size in mm (0: the BagMesh's element size); bend_rows:
     least element rows per half turn of a bend; tolerance: how far the coarse surface may
-    lie from the input (mm).
+    lie from the input (mm); remesh: first mesh the refined planar facets anew through
+    Gmsh.
     """
     if not _is_mesh_feature(base):
         raise AirbagFoldError(f"base must be a BagMesh, Fold or Coarsen, got {base!r}")
@@ -199,12 +200,15 @@ def add_coarsen(base, target_size=0.0, bend_rows=DEFAULT_BEND_ROWS,
                               f"{bend_rows!r}")
     if not float(tolerance) > 0:
         raise AirbagFoldError(f"tolerance must be greater than 0 mm, got {tolerance}")
+    if not isinstance(remesh, bool):
+        raise AirbagFoldError(f"remesh must be True or False, got {remesh!r}")
     obj = base.Document.addObject("Fem::FemMeshObjectPython", name)
     Coarsen(obj)
     obj.Base = base
     obj.TargetSize = float(target_size)
     obj.BendRows = bend_rows
     obj.Tolerance = float(tolerance)
+    obj.Remesh = remesh
     _view_provider(obj, "Coarsen")
     return obj
 

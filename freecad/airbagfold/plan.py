@@ -120,8 +120,8 @@ def _fold(value, where):
 
 def _coarsen(value, where):
     """The Coarsen step after the last fold: every key optional (defaults: the mesh size,
-    4 rows per bend, 0.05 mm)."""
-    _keys(value, where, optional=("target_size", "bend_rows", "tolerance"))
+    4 rows per bend, 0.05 mm, re-mesh of the refined facets on)."""
+    _keys(value, where, optional=("target_size", "bend_rows", "tolerance", "remesh"))
     out = {}
     if "target_size" in value:
         out["target_size"] = _number(value["target_size"], where + ".target_size", True)
@@ -133,6 +133,11 @@ def _coarsen(value, where):
         out["bend_rows"] = rows
     if "tolerance" in value:
         out["tolerance"] = _number(value["tolerance"], where + ".tolerance", True)
+    if "remesh" in value:
+        if not isinstance(value["remesh"], bool):
+            raise PlanError(f"{where}.remesh: expected true or false, got "
+                            f"{json.dumps(value['remesh'])}")
+        out["remesh"] = value["remesh"]
     return out
 
 

@@ -80,22 +80,23 @@ def test_check_figures_agree_with_the_deck(coarse_run):
     assert check["elements"] == len(shells)
 
 
-@pytest.mark.xfail(strict=True, reason="the demo coarsens 13,228 -> 10,437 elements, 1.36 x the "
+@pytest.mark.xfail(strict=True, reason="the demo coarsens 13,223 -> 9,692 elements, 1.26 x the "
                    "unfolded 7,663 (measured): bends at 4 rows per half turn need about 2,100 "
                    "elements even at 10 mm along the line, and the flat and transient fabric "
                    "about 6,950 at the unfolded density, so 1.2 x needs fewer rows (two-chord "
-                   "folds reach 1.19 x: test_two_chord_folds_coarsen_to_the_count_target) or "
-                   "the flats re-meshed coarser than the unfolded mesh")
+                   "folds reach it: test_two_chord_folds_coarsen_to_the_count_target) or "
+                   "flats coarser than the unfolded mesh")
 def test_coarse_element_count_target(coarse_run):
     report, _, _ = coarse_run
     assert report["steps"][-1]["elements"] <= 1.2 * report["steps"][0]["elements"]
 
 
-@pytest.mark.xfail(strict=True, reason="least panel characteristic length 0.087 mm (a bend "
-                   "sliver; 0.37 mm in flats and transient patches) against 2 mm (measured): "
-                   "at width 4 mm the innermost bend's four chords are 1.53 mm, below 2 mm by "
-                   "geometry; with two chords, triangles across the 2.8-3.7 mm rows stay "
-                   "below 2 mm (area / longest side is at most half the row)")
+@pytest.mark.xfail(strict=True, reason="least panel characteristic length 0.087 mm against "
+                   "2 mm (measured): at width 4 mm the innermost bend's four chords are 1.53 "
+                   "mm, below 2 mm by geometry; the re-mesh keeps the curved transient "
+                   "elements where folds cross earlier bends, and bend rows that are not "
+                   "four-sided strips get triangles, whose area / longest side is at most "
+                   "half the row")
 def test_coarse_characteristic_length_target(coarse_run):
     _, (nodes, shells, _, _), _ = coarse_run
     panel = [polygon_of(conn) for pid, conn in shells.values() if pid in (1, 2)]

@@ -61,6 +61,7 @@ def with_change(path, value):
     (("folds",), [{"point": [0, 0], "direction": [0, 1], "width": 4, "side": "left",
                    "sense": "clockwise", "relax": "yes"}],
      r'plan.folds\[0\].relax: expected true or false, got "yes"'),
+    (("coarsen",), {"remesh": 1}, "plan.coarsen.remesh: expected true or false, got 1"),
 ])
 def test_bad_plans_name_the_offending_value(path, value, message):
     with pytest.raises(PlanError, match=message):
@@ -94,3 +95,8 @@ def test_inflation_only_with_lsdyna_alone():
     with pytest.raises(PlanError, match=r"plan.export_options.inflation: inflation decks are "
                        r"LS-DYNA only, but the plan also exports pc"):
         parse_plan(plan, base_dir="/nonexistent")
+
+
+def test_coarsen_keys_pass_through():
+    plan = parse_plan(dict(SEED, coarsen={"bend_rows": 2, "remesh": False}))
+    assert plan["coarsen"] == {"bend_rows": 2, "remesh": False}

@@ -44,10 +44,10 @@ collapses edges one at a time through a heap and turns a collapsed quad side int
 triangle without a way back, and it knows nothing of reference positions or feature
 lines; this numpy version keeps those rules and tests all candidates of a pass at once.
 
-With spec.remesh (experimental, off by default), the planar facets that the fold refined
-are first meshed anew through Gmsh in the reference plane (facet_remesh): the same
-surface, the cut's slivers and fans replaced by elements of the target size, bend rows
-that are four-sided strips made one row of quads; the merges then work on the result.
+First (spec.remesh, the default), the planar facets that the folds refined are meshed
+anew through Gmsh in the reference plane (facet_remesh): the same surface, the cut's
+slivers and fans replaced by elements of the target size, bend rows that are four-sided
+strips made one row of quads; the merges then work on the result.
 """
 from dataclasses import dataclass
 
@@ -91,7 +91,7 @@ class CoarsenSpec:
     target_size: float
     bend_rows: int = DEFAULT_BEND_ROWS
     tolerance: float = DEFAULT_TOLERANCE
-    remesh: bool = False        # re-mesh refined planar facets through Gmsh first (experimental)
+    remesh: bool = True         # re-mesh the refined planar facets through Gmsh first
 
     def validate(self):
         if not np.isfinite(self.target_size) or self.target_size <= 0:

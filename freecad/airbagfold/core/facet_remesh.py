@@ -7,7 +7,9 @@ a polygon in the reference (unfolded) plane of its panel, mapped into 3D piecewi
 affinely by the input elements.  Meshing every facet anew in the reference plane, with
 its boundary chains as Gmsh curves shared by the facets on either side, and placing each
 new node at the input's image of its reference point, gives a mesh of the input's
-surface: the same creases, area and clearance, and every node's reference exact.  What
+surface: the same creases, area and clearance, and every node's reference exact.  (A
+border that curves in the reference is re-cut straight to CHAIN_TOL; a node within that
+of it is placed by its own facet's map, extended.)  What
 changes is the discretisation: the slivers and fans that the fold's conforming cut leaves
 give way to elements of the target size, and a bend row that is a four-sided strip becomes
 one row of quads (a transfinite surface).
@@ -27,17 +29,19 @@ from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
 from .errors import AirbagFoldError
-from .geometry import element_normals
-from .quality import characteristic_length, warpage_deg
+from .geometry import element_normals, element_vector_areas
+from .quality import characteristic_length
 from .layered_mesh import KIND_RIM, LayeredMesh
 from .topology import directed_edges, edge_incidence
 
 FACET_ANGLE_DEG = 1e-3      # elements joined across an edge this flat are one facet
-PLANE_ANGLE_DEG = 1.0       # a new element's normal and warpage stay this close to its facet's
+FLAT_CORNER_SIN = 0.02      # a quad corner this close to 180 deg splits it into triangles
 PLANE_TOL = 1e-4            # mm, a facet's nodes lie this close to its plane
 CHAIN_TOL = 0.02            # mm, a boundary chain is re-cut straight where it is this straight
-STRIP_ASPECT = 2.0          # a four-sided facet this many times longer than wide is a strip
+STRIP_WIDTH = 0.5           # a facet narrower than this x size may be meshed as a strip
+STRIP_COS = np.cos(np.radians(30.0))   # a strip's sides run this close to its axis
 GMSH_ATTEMPTS = 3           # Debian's Gmsh 4.8.4 now and then exits without a mesh
+GROWTH = 1.15               # a re-meshed facet may have this many times its elements, plus 2
 SHORT_FACTOR = 0.5          # a facet with an element shorter than this x size is re-meshed
 MAX_ATTEMPTS = 8            # re-mesh passes, each keeping the facets the last one got wrong
 
@@ -193,53 +197,114 @@ class _Sheet:
         return p[k] * (1 - t) + p[k + 1] * t
 
 
-def _pieces(sheet, size):
-    """Pieces per chain, and the facets that are four-sided strips (two long opposite
-    sides, two ends no longer than the size) with their corners: the sides of a strip
-    get one count (so rows of quads line up), its ends one piece each."""
-    strips, sides = {}, []
-    for f, loops in sheet.surfaces.items():
-        if len(loops) != 1 or len(loops[0]) != 4:
-            continue
-        loop = loops[0]
-        lengths = [sheet.chain_length(c) for c in loop]
-        for k in (0, 1):
-            ends = (lengths[k], lengths[k + 2])
-            long = (lengths[k + 1], lengths[(k + 3) % 4])
-            if max(ends) <= size and min(long) >= STRIP_ASPECT * max(ends):
-                strips[f] = (abs(loop[k]), abs(loop[k + 2]))
-                sides.append((abs(loop[k + 1]), abs(loop[(k + 3) % 4])))
-                break
-    parent = {}
+def _strip_sides(sheet, loop, size):
+    """A thin facet's loop as a strip: (side, end, side, end) runs of signed chains and the
+    4 corner nodes where they meet, or None.  A strip is narrower than STRIP_WIDTH x size;
+    its two sides are chains running along its principal axis, one each way, and its two
+    ends the chains between them, each no longer than the size."""
+    nodes = [n for c in loop for n in (sheet.chains[abs(c) - 1][:-1] if c > 0
+                                       else sheet.chains[abs(c) - 1][::-1][:-1])]
+    p = sheet.xy[nodes]
+    lengths = np.array([sheet.chain_length(c) for c in loop])
+    area = abs(_loop_area(sheet, loop))
+    if len(loop) < 4 or 2 * area / lengths.sum() > STRIP_WIDTH * size:
+        return None
+    axis = np.linalg.svd(p - p.mean(axis=0), full_matrices=False)[2][0]
+    label = []
+    for c, length in zip(loop, lengths):
+        chain = sheet.chains[abs(c) - 1]
+        d = sheet.xy[chain[-1]] - sheet.xy[chain[0]]
+        along = (1 if c > 0 else -1) * float(d @ axis) / max(length, 1e-300)
+        label.append(1 if along >= STRIP_COS else -1 if along <= -STRIP_COS else 0)
+        if label[-1] == 0 and length > size:
+            return None
+    # rotate so that the loop starts with a side run, then cut it into runs
+    k = len(loop)
+    starts = [i for i in range(k) if label[i] != 0 and label[i - 1] != label[i]]
+    if len(starts) != 2:
+        return None
+    first = starts[0]
+    order = [(first + i) % k for i in range(k)]
+    runs, current = [], [order[0]]
+    for i in order[1:]:
+        if label[i] == label[current[-1]]:
+            current.append(i)
+        else:
+            runs.append(current)
+            current = [i]
+    runs.append(current)
+    if [label[r[0]] for r in runs] not in ([1, 0, -1, 0], [-1, 0, 1, 0]):
+        return None
+    # one chain per side and end: sides made of several chains (where the facets beside
+    # change) would need a piece per chain on both sides, more elements than they save
+    if max(len(r) for r in runs) > 1:
+        return None
+    corners = [nodes_of_signed(sheet, loop[r[0]])[0] for r in runs]
+    return [[loop[i] for i in r] for r in runs], corners
 
-    def root(x):
-        while parent.setdefault(x, x) != x:
-            x = parent[x]
-        return x
 
-    for c1, c2 in sides:
-        parent[root(c1)] = root(c2)
-    # a strip whose end is another strip's side is meshed freely
-    for f, ends in list(strips.items()):
-        if any(e in parent for e in ends):
-            del strips[f]
-    longest = {}
-    for c in parent:
-        longest[root(c)] = max(longest.get(root(c), 0.0), sheet.chain_length(c))
-    pieces = {c + 1: max(1, int(round(sheet.chain_length(c + 1) / size)))
-              for c in range(len(sheet.chains))}
-    for c in parent:
-        pieces[c] = max(1, int(round(longest[root(c)] / size)))
-    for ends in strips.values():
-        for e in ends:
-            pieces[e] = 1
-    fixed = set(parent) | {e for ends in strips.values() for e in ends}
+def nodes_of_signed(sheet, c):
+    chain = sheet.chains[abs(c) - 1]
+    return chain if c > 0 else chain[::-1]
+
+
+def _pieces(sheet, size, free=()):
+    """Pieces per chain, and the facets meshed as strips (their 4 corner nodes): a thin
+    facet whose two sides get the same count of pieces (so that its row of quads lines up:
+    a transfinite surface) and whose ends have as many chains each, one piece per chain."""
+    pieces = {c: max(1, int(round(sheet.chain_length(c) / size)))
+              for c in range(1, len(sheet.chains) + 1)}
+    locked = set()
     for c, chain in enumerate(sheet.chains, start=1):
         if (min(chain[0], chain[1]), max(chain[0], chain[1])) in sheet.outer:
             pieces[c] = 1                        # an edge of a kept element: no new node
-            fixed.add(c)
-    _even_boundaries(sheet, pieces, fixed, strips, size)
+            locked.add(c)
+    strips = {}
+    for f, loops in sheet.surfaces.items():
+        found = (_strip_sides(sheet, loops[0], size) if len(loops) == 1 and f not in free
+                 else None)
+        if found is None:
+            continue
+        (side_a, end_a, side_b, end_b), corners = found
+        ends = [abs(c) for c in end_a + end_b]
+        if len(end_a) != len(end_b) or any(pieces[c] != 1 for c in ends if c in locked):
+            continue
+        trial = dict(pieces)
+        for c in ends:
+            trial[c] = 1
+        if not _balance(sheet, trial, locked, [abs(c) for c in side_a],
+                        [abs(c) for c in side_b]):
+            continue
+        pieces = trial
+        locked.update(ends, (abs(c) for c in side_a + side_b))
+        strips[f] = corners
+    _even_boundaries(sheet, pieces, locked, strips, size)
     return pieces, strips
+
+
+def _balance(sheet, pieces, locked, side_a, side_b):
+    """Give two sides as many pieces each by adding pieces to the free chains of the
+    shorter count (or, failing that, taking them from the other side); False if the
+    locked chains do not allow it."""
+    def total(side):
+        return sum(pieces[c] for c in side)
+
+    for _ in range(64):
+        a, b = total(side_a), total(side_b)
+        if a == b:
+            return True
+        low, high = (side_a, side_b) if a < b else (side_b, side_a)
+        grow = [c for c in low if c not in locked]
+        shrink = [c for c in high if c not in locked and pieces[c] > 1]
+        if grow:
+            c = max(grow, key=lambda c: sheet.chain_length(c) / pieces[c])
+            pieces[c] += 1
+        elif shrink:
+            c = min(shrink, key=lambda c: sheet.chain_length(c) / pieces[c])
+            pieces[c] -= 1
+        else:
+            return False
+    return False
 
 
 def _even_boundaries(sheet, pieces, fixed, strips, size):
@@ -325,8 +390,7 @@ def _geo_script(sheet, size, pieces, strips):
             ids.append(loop_id)
         lines.append(f"Plane Surface({f + 1}) = {{{', '.join(map(str, ids))}}};")
         if f in strips:
-            loop = loops[0]
-            corners = [point_of_node[sheet.chains[abs(c) - 1][0 if c > 0 else -1]] for c in loop]
+            corners = [point_of_node[n] for n in strips[f]]
             lines.append(f"Transfinite Surface{{{f + 1}}} = {{{', '.join(map(str, corners))}}};")
     node_of_point = np.full(len(points), -1, dtype=np.int64)
     for node, pid in point_of_node.items():
@@ -367,24 +431,38 @@ def _read_msh22(path):
     return nodes, elements
 
 
-def _run_gmsh(script, gmsh):
+def _run_gmsh(scripts, gmsh):
+    """Each script's mesh (nodes, elements), Gmsh running on all of them at once; a run
+    that writes no mesh is tried again, up to GMSH_ATTEMPTS times."""
     with tempfile.TemporaryDirectory(prefix="airbagfold-remesh-") as folder:
-        geo, msh = os.path.join(folder, "facets.geo"), os.path.join(folder, "facets.msh")
-        with open(geo, "w") as handle:
-            handle.write(script)
-        reason = "no message"
+        files = []
+        for k, script in enumerate(scripts):
+            geo, msh = os.path.join(folder, f"sheet{k}.geo"), os.path.join(folder, f"sheet{k}.msh")
+            with open(geo, "w") as handle:
+                handle.write(script)
+            files.append((geo, msh))
+        results, reason = [None] * len(scripts), "no message"
         for _ in range(GMSH_ATTEMPTS):
+            todo = [k for k, r in enumerate(results) if r is None]
+            if not todo:
+                break
             try:
-                run = subprocess.run([gmsh, geo, "-2", "-nt", "1", "-o", msh],
-                                     capture_output=True, text=True)
+                runs = [(k, subprocess.Popen([gmsh, files[k][0], "-2", "-nt", "1", "-o",
+                                              files[k][1]], stdout=subprocess.PIPE,
+                                             stderr=subprocess.STDOUT, text=True))
+                        for k in todo]
             except OSError as exc:
                 raise AirbagFoldError(f"cannot run Gmsh as {gmsh!r} ({exc}); install Gmsh or "
                                       f"set its path in FEM's Gmsh preferences") from None
-            if run.returncode == 0 and os.path.exists(msh):
-                return _read_msh22(msh)
-            reason = (run.stderr or run.stdout).strip().splitlines()[-1:] or ["no message"]
-            reason = reason[0]
-        raise AirbagFoldError(f"Gmsh made no facet mesh in {GMSH_ATTEMPTS} runs: {reason}")
+            for k, run in runs:
+                out, _ = run.communicate()
+                if run.returncode == 0 and os.path.exists(files[k][1]):
+                    results[k] = _read_msh22(files[k][1])
+                else:
+                    reason = (out.strip().splitlines() or ["no message"])[-1]
+        if any(r is None for r in results):
+            raise AirbagFoldError(f"Gmsh made no facet mesh in {GMSH_ATTEMPTS} runs: {reason}")
+        return results
 
 
 def remesh_facets(mesh, size, gmsh="gmsh", short=SHORT_FACTOR):
@@ -408,12 +486,17 @@ def remesh_facets(mesh, size, gmsh="gmsh", short=SHORT_FACTOR):
                              "elements_after": mesh.n_elements}
     member = facet >= 0
     facet[member] = np.unique(facet[member], return_inverse=True)[1]
+    free = set()                   # facets that failed as strips: meshed freely next
     for attempt in range(1, MAX_ATTEMPTS + 1):
-        out, bad, info = _remesh_pass(mesh, facet, size, gmsh)
+        out, bad, info = _remesh_pass(mesh, facet, size, gmsh, free)
         if not len(bad):
             break
-        facet = np.where(np.isin(facet, bad), -1, facet)
-    else:                          # facets keep failing: leave the mesh as it was
+        retry = [f for f in bad.tolist() if f in info["strip_facets"] and f not in free]
+        free.update(retry)
+        facet = np.where(np.isin(facet, np.setdiff1d(bad, retry)), -1, facet)
+        if not (facet >= 0).any():
+            break
+    if out is None:                # every facet failed, or kept failing: the mesh as it was
         out, info = mesh.copy(), {"facets": 0, "strips": 0,
                                   "input_node": np.arange(mesh.n_nodes)}
     info.update(attempts=attempt, elements_before=mesh.n_elements,
@@ -421,8 +504,9 @@ def remesh_facets(mesh, size, gmsh="gmsh", short=SHORT_FACTOR):
     return out, info
 
 
-def _remesh_pass(mesh, facet, size, gmsh):
-    """One re-mesh of the given facets: (mesh, facets whose new mesh is wrong, info)."""
+def _remesh_pass(mesh, facet, size, gmsh, free=()):
+    """One re-mesh of the given facets (`free`: ids not to mesh as strips): (mesh, facets
+    whose new mesh is wrong, info)."""
     el = mesh.elements
     n_facets = int(facet.max() + 1)
     facet_kind = np.zeros(n_facets, dtype=np.int8)
@@ -448,7 +532,8 @@ def _remesh_pass(mesh, facet, size, gmsh):
     facet_area = np.bincount(facet[~kept], weights=signed[~kept], minlength=n_facets)
     new_pos, new_ref, new_el, new_facet = [], [], [], []
     n_next = mesh.n_nodes
-    info = {"facets": n_facets, "strips": 0}
+    info = {"facets": n_facets, "strips": 0, "strip_facets": set()}
+    sheets = []
     for part in np.unique(mesh.part[~kept]):
         in_part = (mesh.part == part) & ~kept
         z = mesh.reference[el[in_part][:, 0], 2]
@@ -459,10 +544,14 @@ def _remesh_pass(mesh, facet, size, gmsh):
         sheet = _Sheet(mesh.reference[:, :2], fixed, pairs[sel], mine[sel], outer)
         if sheet.pinched:
             return None, np.asarray(sheet.pinched), info
-        pieces, strips = _pieces(sheet, size)
+        pieces, strips = _pieces(sheet, size, free)
+        info["strip_facets"].update(strips)
         info["strips"] += len(strips)
-        script, point_xy, node_of_point = _geo_script(sheet, size, pieces, strips)
-        nodes, elements = _run_gmsh(script, gmsh)
+        sheets.append((part, in_part, z) + _geo_script(sheet, size, pieces, strips))
+    # the panels' Gmsh runs side by side
+    meshed = _run_gmsh([sh[3] for sh in sheets], gmsh)
+    for (part, in_part, z, _, point_xy, node_of_point), (nodes, elements) in zip(sheets,
+                                                                                  meshed):
         # Gmsh writes its points back to 16 digits: match them to ours by distance
         gids = np.fromiter(nodes, dtype=np.int64, count=len(nodes))
         gxy = np.array([nodes[g] for g in gids.tolist()], dtype=float).reshape(-1, 2)
@@ -498,6 +587,8 @@ def _remesh_pass(mesh, facet, size, gmsh):
     ref = np.vstack([mesh.reference] + new_ref)
     made = np.vstack(new_el) if new_el else np.zeros((0, 4), dtype=np.int64)
     made_facet = np.concatenate(new_facet) if new_facet else np.zeros(0, dtype=np.int64)
+    made, made_facet = _split_reflex(made, made_facet,
+                                     ref[np.where(made >= 0, made, made[:, :1])][..., :2])
     # Gmsh orients each surface its own way: turn a facet's elements to the facet's
     # orientation, then its new elements must tile it: all turned alike, and its area
     area = _signed_areas(ref[:, :2], made)
@@ -525,18 +616,34 @@ def _remesh_pass(mesh, facet, size, gmsh):
     bad[twice] = True
     # and lie in the facet's plane (a node Gmsh puts within CHAIN_TOL of a curved border
     # may fall in the facet beside it)
-    first_of = np.full(n_facets, -1, dtype=np.int64)
-    inside = np.flatnonzero(~kept)
-    first_of[facet[inside][::-1]] = inside[::-1]
-    plane = element_normals(mesh.positions, el[first_of])
-    made_normal = element_normals(pos, made)
-    off_plane = np.einsum("ij,ij->i", made_normal, plane[made_facet]) < np.cos(
-        np.radians(PLANE_ANGLE_DEG))
-    warped = (made[:, 3] >= 0) & (np.nan_to_num(warpage_deg(pos, made)) > PLANE_ANGLE_DEG)
-    bad[made_facet[off_plane | warped]] = True
-    # and be coarser: a facet Gmsh meshes with more elements than it had stays as it was
-    bad |= np.bincount(made_facet, minlength=n_facets) > np.bincount(facet[~kept],
-                                                                       minlength=n_facets)
+    # (the facet's normal from its summed vector areas: a sliver's own normal is noise)
+    vector = element_vector_areas(mesh.positions, el[~kept])
+    plane = np.stack([np.bincount(facet[~kept], weights=vector[:, k], minlength=n_facets)
+                      for k in range(3)], axis=1).astype(float)
+    plane /= np.maximum(np.linalg.norm(plane, axis=1), 1e-300)[:, None]
+    anchor = np.zeros((n_facets, 3))
+    anchor[facet[~kept]] = mesh.positions[el[~kept, 0]]
+    corners = np.where(made >= 0, made, made[:, :1])
+    height = np.abs(np.einsum("ijk,ik->ij", pos[corners] - anchor[made_facet][:, None],
+                              plane[made_facet]))
+    bad[made_facet[height.max(axis=1) > 10 * PLANE_TOL]] = True
+    # and be proper shells in 3D too (a strained transient facet maps a good reference
+    # element to a worse one): quads with a bad corner split, then every corner turns
+    # the way the facet's normal says
+    positive = np.ones(len(made))
+    made, made_facet = _split_reflex(made, made_facet,
+                                     _in_plane(pos, made, plane[made_facet]), positive)
+    turn, flat = _corner_turns(_in_plane(pos, made, plane[made_facet]))
+    tri = made[:, 3] < 0
+    # a triangle's first corner repeats as its fourth, so only its other two are measured
+    # (all three turn alike)
+    turn[np.ix_(tri, [0, 3])] = 1.0
+    flat[np.ix_(tri, [0, 3])] = 0.0
+    bad[made_facet[(turn <= flat).any(axis=1)]] = True
+    # and not be finer: a facet Gmsh meshes with clearly more elements than it had (a
+    # few more are the price of shape in a large one) stays as it was
+    before = np.bincount(facet[~kept], minlength=n_facets)
+    bad |= np.bincount(made_facet, minlength=n_facets) > GROWTH * before + 2
     bad = np.flatnonzero(bad)
     if len(bad):
         return None, bad, info
@@ -552,6 +659,50 @@ def _remesh_pass(mesh, facet, size, gmsh):
     source = np.flatnonzero(used)
     info["input_node"] = np.where(source < mesh.n_nodes, source, -1)
     return LayeredMesh(pos[used], ref[used], out_el, out_part, out_kind), [], info
+
+
+def _corner_turns(p):
+    """Per corner of (k, 4, 2) polygon coordinates: the turn (cross product of the sides
+    into and out of it) and its bound for a corner of about 180 deg."""
+    e1 = p - np.roll(p, 1, axis=1)
+    e2 = np.roll(p, -1, axis=1) - p
+    turn = e1[..., 0] * e2[..., 1] - e1[..., 1] * e2[..., 0]
+    flat = FLAT_CORNER_SIN * np.hypot(e1[..., 0], e1[..., 1]) * np.hypot(e2[..., 0], e2[..., 1])
+    return turn, flat
+
+
+def _split_reflex(el, owner, corner_xy, sign=None):
+    """Quads with a corner turning the wrong way or hardly at all (concave, or a node on
+    a straight side; `corner_xy` (m, 4, 2) their corners in a plane, `sign` the turn a
+    good corner has, else the quad's own) split into two triangles along the diagonal
+    through that corner.  Gmsh's recombination can leave such quads."""
+    quad = np.flatnonzero(el[:, 3] >= 0)
+    turn, flat = _corner_turns(corner_xy[quad])
+    s = (np.sign(turn.sum(axis=1)) if sign is None else sign[quad])[:, None]
+    reflex = turn * s < flat
+    bad = reflex.any(axis=1)
+    if not bad.any():
+        return el, owner
+    rows, corner = quad[bad], np.argmax(reflex[bad], axis=1)
+    q = el[rows]
+    k = np.arange(len(rows))
+    r0, r1, r2, r3 = (q[k, (corner + j) % 4] for j in range(4))
+    first = np.stack([r0, r1, r2, np.full(len(rows), -1)], axis=1)
+    second = np.stack([r0, r2, r3, np.full(len(rows), -1)], axis=1)
+    keep = np.ones(len(el), dtype=bool)
+    keep[rows] = False
+    return (np.vstack([el[keep], first, second]),
+            np.concatenate([owner[keep], owner[rows], owner[rows]]))
+
+
+def _in_plane(pos, el, normal):
+    """(m, 4, 2) coordinates of the elements' corners in the planes of their normals
+    (a triangle's fourth corner repeats its first)."""
+    u = np.cross(normal, np.where(np.abs(normal[:, :1]) < 0.9, [[1.0, 0, 0]], [[0, 1.0, 0]]))
+    u /= np.linalg.norm(u, axis=1)[:, None]
+    v = np.cross(normal, u)
+    x = pos[np.where(el >= 0, el, el[:, :1])]
+    return np.stack([np.einsum("ijk,ik->ij", x, u), np.einsum("ijk,ik->ij", x, v)], axis=2)
 
 
 def _facet_positions(mesh, facet, ref3, of):

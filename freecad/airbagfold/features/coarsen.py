@@ -41,6 +41,9 @@ class Coarsen(FeatureProxy):
         add_property(obj, "App::PropertyLength", "Tolerance", "Coarsen",
                      "Geometric tolerance: how far the coarse surface may lie from the input "
                      "(mm)", DEFAULT_TOLERANCE)
+        add_property(obj, "App::PropertyBool", "Remesh", "Coarsen",
+                     "First mesh the refined planar facets anew through Gmsh (same surface, "
+                     "target-size elements, bend rows as rows of quads)", True)
         LayeredMeshStore.add_property(obj)
         for name, kind, doc in (
                 ("AreaChange", "App::PropertyFloat", "Fabric area change against the "
@@ -67,7 +70,7 @@ class Coarsen(FeatureProxy):
                 raise AirbagFoldError(f"{obj.Label}: TargetSize is 0 and no BagMesh upstream "
                                       "gives an element size; set TargetSize")
         return CoarsenSpec(target_size=size, bend_rows=int(obj.BendRows),
-                           tolerance=float(obj.Tolerance.Value))
+                           tolerance=float(obj.Tolerance.Value), remesh=bool(obj.Remesh))
 
     def execute(self, obj):
         base = base_mesh(obj)
