@@ -316,3 +316,16 @@ def test_second_fold_across_the_first_bend(bag, lines):
 ])
 def test_shallow_crossing_keeps_the_share_of_area_it_can(bag, lines):
     assert_folds_keep_area(bag, lines)
+
+
+# Second lines 31 and 28 deg from the first, crossing its bend where every hold leaves a
+# few elements overlapping (refused before): relaxing the strained fabric on its surfaces
+# undoes the overlap, so fold() tries all holds again relaxed before it gives up.
+@pytest.mark.parametrize("lines", [
+    [(61.958, 9.029, 2.0, "right", "anticlockwise"),
+     (93.438, 26.525, 2.0, "right", "anticlockwise")],
+    [(157.984, 2.33, 4.0, "right", "clockwise"),
+     (5.452, -47.978, 2.0, "left", "clockwise")],
+])
+def test_overlap_at_an_oblique_crossing_is_relaxed_away(bag, lines):
+    assert_folds_keep_area(bag, lines)

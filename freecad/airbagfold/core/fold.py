@@ -56,7 +56,7 @@ earlier bends (a line crossing a U at a shallow angle leaves a thin moving wedge
 the bend): each hold then restores the largest share of its area that does not penetrate
 (_kept_share), and the fold keeps the one that loses least.
 """
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import scipy.sparse as sp
@@ -441,12 +441,12 @@ def _unfree(mesh, free, held, seeds):
     return (free, held) if free.any() else (None, None)
 
 
-def fold(mesh, spec, check_penetration=True):
+def fold(mesh, spec, check_penetration=True, _last_resort=True):
     """Fold `mesh` (a LayeredMesh) by `spec` (a FoldSpec); returns the new LayeredMesh.
 
     The result is checked for self-intersection; where the stiffest hold of the connectors
-    makes elements next to them overlap, the hold is softened step by step, and a fold that
-    still penetrates is refused.
+    makes elements next to them overlap, the hold is softened step by step, then the
+    strained fabric relaxed, and a fold that still penetrates is refused.
     """
     spec.validate()
     h = _edge_scale(mesh)
@@ -475,7 +475,14 @@ def fold(mesh, spec, check_penetration=True):
             good.append((out, change))
             if not roll and change <= AREA_KEPT:
                 break                         # else a stiffer hold may keep the area
-    if not good:
+    if not good and check_penetration and not spec.relax:
+        # relaxing the strained fabric on its surfaces often undoes a local overlap where
+        # the line crosses an earlier bend obliquely: all attempts again, relaxed
+        try:
+            return fold(mesh, replace(spec, relax=True), check_penetration, _last_resort=False)
+        except AirbagFoldError:
+            pass
+    if not good and _last_resort:
         # last resort: the holds with as much of the area restored as they take without
         # penetrating (a full correction pushes fabric into what made it penetrate; better
         # a fold that loses some area than none)
@@ -484,6 +491,9 @@ def fold(mesh, spec, check_penetration=True):
         return good[0][0]
     if good:
         return _best(good)                # rolling or holding the earlier bends
+    if last is None:
+        raise AirbagFoldError("the fold found no way to bend the fabric at this line; try "
+                              "a larger width or another fold line")
     pairs = penetrating_pairs(last, mesh, stationary_candidates=_near_line(last, spec, h))
     where = last.positions[last.elements[pairs[0, 0], :3]].mean(axis=0)
     raise AirbagFoldError(
