@@ -1,4 +1,6 @@
 """The fold engine on synthetic bags: geometry, topology, area, refusals."""
+import re
+
 import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
@@ -329,3 +331,27 @@ def test_shallow_crossing_keeps_the_share_of_area_it_can(bag, lines):
 ])
 def test_overlap_at_an_oblique_crossing_is_relaxed_away(bag, lines):
     assert_folds_keep_area(bag, lines)
+
+
+# Two lines 10 deg apart, the second crossing the first's bend (+1.11 % area) and three
+# folds whose third crosses two earlier bends (-2.11 %): no hold keeps the area there, and
+# a fold that would change it by more than 1 % is refused with the figure, not delivered.
+@pytest.mark.parametrize("lines", [
+    [(124.71, 17.095, 4.0, "right", "clockwise"),
+     (115.028, 42.162, 4.0, "right", "anticlockwise")],
+    [(141.501, -48.207, 4.0, "left", "anticlockwise"),
+     (40.723, -43.273, 4.0, "right", "clockwise"),
+     (67.454, -16.286, 4.0, "right", "anticlockwise")],
+])
+def test_a_fold_that_cannot_keep_the_area_is_refused(bag, lines):
+    mesh = bag
+    try:
+        for degrees, offset, width, side, sense in lines:
+            d = (np.cos(np.radians(degrees)), np.sin(np.radians(degrees)))
+            mesh = fold(mesh, FoldSpec((-d[1] * offset, d[0] * offset), d, width, side, sense))
+    except AirbagFoldError as exc:
+        assert re.search(r"would change the fabric area by [+-]\d+\.\d\d % \(more than 1 %\)",
+                         str(exc)), str(exc)
+        return
+    assert_valid(mesh, bag)
+    assert abs(area(mesh) / area(bag) - 1) <= 0.01

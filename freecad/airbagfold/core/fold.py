@@ -101,6 +101,7 @@ AREA_STEPS = 4                  # Newton steps of the area correction at most
 KEPT_SHARE_PULLS = (0.1, 0.3, 1.0, 10.0, 100.0)
 KEPT_SHARE_STEPS = 6
 AREA_KEPT = 5e-5                # relative area change counted as kept
+MAX_AREA_CHANGE = 0.01          # a fold that cannot keep the area closer than this is refused
 
 
 @dataclass
@@ -446,7 +447,8 @@ def fold(mesh, spec, check_penetration=True, _last_resort=True):
 
     The result is checked for self-intersection; where the stiffest hold of the connectors
     makes elements next to them overlap, the hold is softened step by step, then the
-    strained fabric relaxed, and a fold that still penetrates is refused.
+    strained fabric relaxed, and a fold that still penetrates, or that would change the
+    fabric area by more than MAX_AREA_CHANGE, is refused.
     """
     spec.validate()
     h = _edge_scale(mesh)
@@ -475,22 +477,32 @@ def fold(mesh, spec, check_penetration=True, _last_resort=True):
             good.append((out, change))
             if not roll and change <= AREA_KEPT:
                 break                         # else a stiffer hold may keep the area
-    if not good and check_penetration and not spec.relax:
+    relaxed = check_penetration and not spec.relax and _last_resort
+    if relaxed and not any(change <= AREA_KEPT for _, change in good):
         # relaxing the strained fabric on its surfaces often undoes a local overlap where
         # the line crosses an earlier bend obliquely: all attempts again, relaxed
         try:
-            return fold(mesh, replace(spec, relax=True), check_penetration, _last_resort=False)
+            out = fold(mesh, replace(spec, relax=True), check_penetration, _last_resort=False)
+            good.append((out, _area_change(out)))
         except AirbagFoldError:
             pass
     if not good and _last_resort:
         # last resort: the holds with as much of the area restored as they take without
         # penetrating (a full correction pushes fabric into what made it penetrate; better
-        # a fold that loses some area than none)
+        # a fold that loses some area than none), relaxed too: relaxed, a larger share may
+        # go in without overlap
         good, last = _kept_share(mesh, spec, h, check_penetration)
-    if len(good) == 1:
-        return good[0][0]
+        if relaxed and not any(change <= AREA_KEPT for _, change in good):
+            good += _kept_share(mesh, replace(spec, relax=True), h, check_penetration)[0]
     if good:
-        return _best(good)                # rolling or holding the earlier bends
+        out = good[0][0] if len(good) == 1 else _best(good)   # rolling or holding bends
+        change = _signed_area_change(out)
+        if _last_resort and abs(change) > MAX_AREA_CHANGE:
+            raise AirbagFoldError(
+                f"the fold would change the fabric area by {100 * change:+.2f} % (more than "
+                f"{100 * MAX_AREA_CHANGE:g} %): the fabric cannot follow where the line "
+                f"crosses earlier folds; try another line or a larger width")
+        return out
     if last is None:
         raise AirbagFoldError("the fold found no way to bend the fabric at this line; try "
                               "a larger width or another fold line")
@@ -833,9 +845,14 @@ def _kept_share(mesh, spec, h, check_penetration):
     return good, first
 
 
-def _area_change(mesh):
+def _signed_area_change(mesh):
+    """(folded area / reference area) - 1."""
     area = element_areas(mesh.positions, mesh.elements).sum()
-    return abs(area / element_areas(mesh.reference, mesh.elements).sum() - 1.0)
+    return area / element_areas(mesh.reference, mesh.elements).sum() - 1.0
+
+
+def _area_change(mesh):
+    return abs(_signed_area_change(mesh))
 
 
 def _best(candidates):
