@@ -126,7 +126,7 @@ def test_nodes_keep_or_take_their_exact_reference(which, folded_bag, coarse, obl
     before_ref = fan_area(folded_bag.reference, polygons(folded_bag))
     assert fan_area(out.reference, polygons(out)) == pytest.approx(before_ref, rel=1e-9)
     assert fan_area(out.positions, polygons(out)) == pytest.approx(before, rel=2e-5)
-    for i in moved:
+    for i in moved[:: max(1, len(moved) // 60)]:     # (a brute-force search: a sample)
         found = reference_at(folded_bag, out.positions[i])
         assert found, f"moved node {i} lies on no input element"
         for r in found:

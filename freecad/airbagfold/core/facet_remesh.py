@@ -431,9 +431,20 @@ def _read_msh22(path):
     return nodes, elements
 
 
-def _run_gmsh(scripts, gmsh):
+def _run_gmsh(scripts, gmsh, cache=None):
     """Each script's mesh (nodes, elements), Gmsh running on all of them at once; a run
-    that writes no mesh is tried again, up to GMSH_ATTEMPTS times."""
+    that writes no mesh is tried again, up to GMSH_ATTEMPTS times.  `cache` (a dict)
+    keeps meshes by script, so a panel that a new pass leaves as it was is not meshed
+    again."""
+    cache = {} if cache is None else cache
+    todo_scripts = [sc for sc in dict.fromkeys(scripts) if sc not in cache]
+    if todo_scripts:
+        for sc, result in zip(todo_scripts, _run_gmsh_now(todo_scripts, gmsh)):
+            cache[sc] = result
+    return [cache[sc] for sc in scripts]
+
+
+def _run_gmsh_now(scripts, gmsh):
     with tempfile.TemporaryDirectory(prefix="airbagfold-remesh-") as folder:
         files = []
         for k, script in enumerate(scripts):
@@ -487,8 +498,9 @@ def remesh_facets(mesh, size, gmsh="gmsh", short=SHORT_FACTOR):
     member = facet >= 0
     facet[member] = np.unique(facet[member], return_inverse=True)[1]
     free = set()                   # facets that failed as strips: meshed freely next
+    meshed = {}                    # Gmsh's meshes by script, across passes
     for attempt in range(1, MAX_ATTEMPTS + 1):
-        out, bad, info = _remesh_pass(mesh, facet, size, gmsh, free)
+        out, bad, info = _remesh_pass(mesh, facet, size, gmsh, free, meshed)
         if not len(bad):
             break
         retry = [f for f in bad.tolist() if f in info["strip_facets"] and f not in free]
@@ -504,9 +516,9 @@ def remesh_facets(mesh, size, gmsh="gmsh", short=SHORT_FACTOR):
     return out, info
 
 
-def _remesh_pass(mesh, facet, size, gmsh, free=()):
-    """One re-mesh of the given facets (`free`: ids not to mesh as strips): (mesh, facets
-    whose new mesh is wrong, info)."""
+def _remesh_pass(mesh, facet, size, gmsh, free=(), cache=None):
+    """One re-mesh of the given facets (`free`: ids not to mesh as strips; `cache`: Gmsh's
+    meshes by script): (mesh, facets whose new mesh is wrong, info)."""
     el = mesh.elements
     n_facets = int(facet.max() + 1)
     facet_kind = np.zeros(n_facets, dtype=np.int8)
@@ -549,7 +561,7 @@ def _remesh_pass(mesh, facet, size, gmsh, free=()):
         info["strips"] += len(strips)
         sheets.append((part, in_part, z) + _geo_script(sheet, size, pieces, strips))
     # the panels' Gmsh runs side by side
-    meshed = _run_gmsh([sh[3] for sh in sheets], gmsh)
+    meshed = _run_gmsh([sh[3] for sh in sheets], gmsh, cache)
     for (part, in_part, z, _, point_xy, node_of_point), (nodes, elements) in zip(sheets,
                                                                                   meshed):
         # Gmsh writes its points back to 16 digits: match them to ours by distance
