@@ -145,6 +145,16 @@ def test_coarsen_and_check_features(chain, doc):
         300.0 / (9e-10 * 0.91)), rel=1e-12)
     assert "ReadOnly" in check.getEditorMode("MinTimeStep")
     assert api.check_report(check)["elements"] == check.ElementCount
+    # the re-mesh through Gmsh is on by default and can be switched off: merges alone
+    assert coarse.Remesh is True
+    remeshed = coarse.ElementCount
+    coarse.Remesh = False
+    doc.recompute()
+    assert "Invalid" not in coarse.State and coarse.ElementCount != remeshed
+    assert coarse.ElementCount < f1.ElementCount
+    coarse.Remesh = True
+    doc.recompute()
+    assert coarse.ElementCount == remeshed
     # the console API's direct check of the mesh gives the same figures
     direct = api.check_report(coarse)
     assert direct["min_time_step_s"] == pytest.approx(check.MinTimeStep)
@@ -173,6 +183,8 @@ def test_failures_go_to_the_error_state(chain, doc, freecad):
         api.check_report(check)
     with pytest.raises(AirbagFoldError, match="base must be a BagMesh, Fold or Coarsen"):
         api.add_coarsen(doc.getObject("Bag"))
+    with pytest.raises(AirbagFoldError, match="remesh must be True or False, got 'yes'"):
+        api.add_coarsen(f1, remesh="yes")
     with pytest.raises(AirbagFoldError, match="E must be greater than 0"):
         api.make_check(f1, E=0)
 
