@@ -32,7 +32,7 @@ from .errors import AirbagFoldError
 from .geometry import element_normals, element_vector_areas
 from .quality import characteristic_length
 from .layered_mesh import KIND_RIM, LayeredMesh
-from .topology import directed_edges, edge_incidence
+from .topology import directed_edges, edge_incidence, flip_elements
 
 FACET_ANGLE_DEG = 1e-3      # elements joined across an edge this flat are one facet
 FLAT_CORNER_SIN = 0.02      # a quad corner this close to 180 deg splits it into triangles
@@ -46,18 +46,26 @@ SHORT_FACTOR = 0.5          # a facet with an element shorter than this x size i
 MAX_ATTEMPTS = 8            # re-mesh passes, each keeping the facets the last one got wrong
 
 
-def planar_facets(mesh):
-    """Facet id per element (-1: not in a planar facet of two or more elements)."""
-    el = mesh.elements
-    a, _, owner, inverse = edge_incidence(el, mesh.n_nodes)
+def _twin_half_edges(elements, n_nodes):
+    """Half-edges (node pairs in element order) and their elements, and the two half-edges
+    h1[i], h2[i] of each edge that two elements share."""
+    pairs, owner = directed_edges(elements)
+    a, _, _, inverse = edge_incidence(elements, n_nodes)
     count = np.bincount(inverse, minlength=len(a))
     if count.max(initial=0) > 2:
         raise AirbagFoldError("the mesh to re-mesh has edges shared by more than two elements")
     order = np.argsort(inverse, kind="stable")
     first = np.zeros(len(a) + 1, dtype=np.int64)
     np.cumsum(count, out=first[1:])
-    two = np.flatnonzero(count == 2)
-    e1, e2 = owner[order[first[two]]], owner[order[first[two] + 1]]
+    two = first[np.flatnonzero(count == 2)]
+    return pairs, owner, order[two], order[two + 1]
+
+
+def planar_facets(mesh):
+    """Facet id per element (-1: not in a planar facet of two or more elements)."""
+    el = mesh.elements
+    _, owner, h1, h2 = _twin_half_edges(el, mesh.n_nodes)
+    e1, e2 = owner[h1], owner[h2]
     normal = element_normals(mesh.positions, el)
     flat = np.einsum("ij,ij->i", normal[e1], normal[e2]) >= np.cos(np.radians(FACET_ANGLE_DEG))
     member = mesh.kind != KIND_RIM
@@ -526,21 +534,14 @@ def _remesh_pass(mesh, facet, size, gmsh, free=(), cache=None):
     kept = facet < 0
     fixed = np.zeros(mesh.n_nodes, dtype=bool)
     fixed[el[kept][el[kept] >= 0]] = True
-    pairs, owner = directed_edges(el)
-    a, _, _, inverse = edge_incidence(el, mesh.n_nodes)
+    pairs, owner, h1, h2 = _twin_half_edges(el, mesh.n_nodes)
     # facet on the other side of each half-edge (-2: none)
     other = np.full(len(pairs), -2, dtype=np.int64)
-    order = np.argsort(inverse, kind="stable")
-    count = np.bincount(inverse, minlength=len(a))
-    first = np.zeros(len(a) + 1, dtype=np.int64)
-    np.cumsum(count, out=first[1:])
-    two = np.flatnonzero(count == 2)
-    h1, h2 = order[first[two]], order[first[two] + 1]
     other[h1], other[h2] = facet[owner[h2]], facet[owner[h1]]
     mine = facet[owner]
     boundary = (mine >= 0) & (other != mine)
     # each facet's reference area, and the sign its elements have in the reference plane
-    signed = _signed_areas(mesh.reference[:, :2], el)
+    signed = element_vector_areas(mesh.reference, el)[:, 2]
     facet_area = np.bincount(facet[~kept], weights=signed[~kept], minlength=n_facets)
     new_pos, new_ref, new_el, new_facet = [], [], [], []
     n_next = mesh.n_nodes
@@ -603,12 +604,12 @@ def _remesh_pass(mesh, facet, size, gmsh, free=(), cache=None):
                                      ref[np.where(made >= 0, made, made[:, :1])][..., :2])
     # Gmsh orients each surface its own way: turn a facet's elements to the facet's
     # orientation, then its new elements must tile it: all turned alike, and its area
-    area = _signed_areas(ref[:, :2], made)
+    area = element_vector_areas(ref, made)[:, 2]
     want = np.sign(facet_area)[made_facet]
     against = np.bincount(made_facet, weights=np.sign(area) != want, minlength=n_facets)
     total = np.bincount(made_facet, minlength=n_facets)
     turn = (2 * against > total)[made_facet]
-    made = _reversed(made, turn)
+    made = flip_elements(made, turn)
     area = np.where(turn, -area, area)
     wrong = np.bincount(made_facet, weights=np.sign(area) != want, minlength=n_facets)
     tiled = np.bincount(made_facet, weights=np.abs(area), minlength=n_facets)
@@ -750,20 +751,3 @@ def _facet_part(mesh, facet, n_facets):
     part = np.zeros(n_facets, dtype=np.int8)
     part[facet[facet >= 0]] = mesh.part[facet >= 0]
     return part
-
-
-def _signed_areas(xy, el):
-    """Signed areas in a plane (shoelace over the 3 or 4 nodes)."""
-    ring = np.where(el >= 0, el, el[:, :1])
-    x, y = xy[ring, 0], xy[ring, 1]
-    return 0.5 * np.sum(x * np.roll(y, -1, axis=1) - np.roll(x, -1, axis=1) * y, axis=1)
-
-
-def _reversed(el, mask):
-    """Elements with the node order of the masked ones reversed."""
-    el = el.copy()
-    tri = mask & (el[:, 3] < 0)
-    quad = mask & (el[:, 3] >= 0)
-    el[tri, :3] = el[tri][:, 2::-1]
-    el[quad] = el[quad][:, ::-1]
-    return el
