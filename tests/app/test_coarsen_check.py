@@ -80,13 +80,8 @@ def test_check_figures_agree_with_the_deck(coarse_run):
     assert check["elements"] == len(shells)
 
 
-@pytest.mark.xfail(strict=True, reason="the demo coarsens 13,223 -> 9,692 elements, 1.26 x the "
-                   "unfolded 7,663 (measured): bends at 4 rows per half turn need about 2,100 "
-                   "elements even at 10 mm along the line, and the flat and transient fabric "
-                   "about 6,950 at the unfolded density, so 1.2 x needs fewer rows (two-chord "
-                   "folds reach it: test_two_chord_folds_coarsen_to_the_count_target) or "
-                   "flats coarser than the unfolded mesh")
 def test_coarse_element_count_target(coarse_run):
+    """Issue target: at most 1.2 x the unfolded mesh's element count."""
     report, _, _ = coarse_run
     assert report["steps"][-1]["elements"] <= 1.2 * report["steps"][0]["elements"]
 
@@ -105,8 +100,7 @@ def test_coarse_characteristic_length_target(coarse_run):
 
 def test_two_chord_folds_coarsen_to_the_count_target(tmp_path, freecad):
     """The demo folded with two chords per half turn and coarsened with BendRows 2: at most
-    1.2 x the unfolded element count, and the deck keeps every guarantee (the least
-    characteristic length does not reach the target there: README Limitations)."""
+    1.2 x the unfolded element count, and the deck keeps every guarantee."""
     plan = load_plan(PAPER)
     for entry in plan["folds"]:
         entry["bend_resolution"] = 2

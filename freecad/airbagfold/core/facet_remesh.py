@@ -41,9 +41,14 @@ CHAIN_TOL = 0.02            # mm, a boundary chain is re-cut straight where it i
 STRIP_WIDTH = 0.5           # a facet narrower than this x size may be meshed as a strip
 STRIP_COS = np.cos(np.radians(30.0))   # a strip's sides run this close to its axis
 GMSH_ATTEMPTS = 3           # Debian's Gmsh 4.8.4 now and then exits without a mesh
-GROWTH = 1.15               # a re-meshed facet may have this many times its elements, plus 2
+GROWTH = 1.0                # a re-meshed facet may have this many times its elements, plus 2
+                            # (more would mean Gmsh made it finer than the fold left it)
 SHORT_FACTOR = 0.5          # a facet with an element shorter than this x size is re-meshed
 MAX_ATTEMPTS = 8            # re-mesh passes, each keeping the facets the last one got wrong
+# Blossom joins two of Gmsh's near-equilateral triangles of side h into a quad of area
+# sqrt(3)/2 h^2: Gmsh meshes free facets at this x the target size, so that their quads
+# have the area of a square of the target size (the chains keep pieces of the size).
+GMSH_LENGTH_FACTOR = (2.0 / np.sqrt(3.0)) ** 0.5
 
 
 def _twin_half_edges(elements, n_nodes):
@@ -354,7 +359,7 @@ def _even_boundaries(sheet, pieces, fixed, strips, size):
 
 def _geo_script(sheet, size, pieces, strips):
     """The Gmsh script of a sheet: every chain cut into its pieces (fixed segments), the
-    facets as plane surfaces, strips transfinite.  Returns the script and the points'
+    facets as plane surfaces meshed at `size` mm, strips transfinite.  Returns the script and the points'
     coordinates in Gmsh point order (1-based ids)."""
     lines = ["Mesh.Algorithm = 6;", "Mesh.RecombineAll = 1;",
              "Mesh.RecombinationAlgorithm = 1;",
@@ -560,7 +565,8 @@ def _remesh_pass(mesh, facet, size, gmsh, free=(), cache=None):
         pieces, strips = _pieces(sheet, size, free)
         info["strip_facets"].update(strips)
         info["strips"] += len(strips)
-        sheets.append((part, in_part, z) + _geo_script(sheet, size, pieces, strips))
+        sheets.append((part, in_part, z) + _geo_script(sheet, GMSH_LENGTH_FACTOR * size,
+                                                         pieces, strips))
     # the panels' Gmsh runs side by side
     meshed = _run_gmsh([sh[3] for sh in sheets], gmsh, cache)
     for (part, in_part, z, _, point_xy, node_of_point), (nodes, elements) in zip(sheets,
