@@ -191,3 +191,24 @@ def test_unseen_plan_meets_the_area_target(l_oblique_deck):
     area = sum(polygon_area([nodes[n] for n in p]) for p in polys)
     ref = sum(polygon_area([reference[n] for n in p]) for p in polys)
     assert abs(area / ref - 1) < 0.0002
+
+
+def test_driver_roll_plan_keeps_the_guarantees(tmp_path, freecad):
+    """examples/driver_roll.json: the paper's disc rolled three times from each side, each
+    package turned onto the fabric beside the next line; judged on the deck."""
+    report = run_plan(os.path.join(REPO, "examples", "driver_roll.json"), str(tmp_path),
+                      pictures=False)
+    nodes, shells, _, reference = read_deck(str(tmp_path / "driver_roll.k"))
+    polys = [polygon_of(conn) for _, conn in shells.values()]
+    assert edge_check(polys) == (0, 0)
+    assert signed_volume(nodes, polys) > 0
+    assert count_self_intersections(nodes, polys) == 0
+    assert min_clearance(nodes, reference, polys, 30.0) >= 0.2
+    assert report["layers"] == 8
+    assert report["edge_strain"]["flat"]["max_percent"] < 1e-6
+    area = sum(polygon_area([nodes[n] for n in p]) for p in polys)
+    ref = sum(polygon_area([reference[n] for n in p]) for p in polys)
+    assert abs(area / ref - 1) < 0.0002
+    # each roll is three packages the width apart, not piled up with air between them
+    z = np.array([xyz[2] for xyz in nodes.values()])
+    assert np.ptp(z) <= 3 * (4.0 + 0.4) + 0.4 + 1e-3

@@ -247,6 +247,27 @@ def test_tight_sixteen_layer_roll_rolls_its_bends_and_keeps_area():
     assert edge_strain(mesh)["transient"]["p99_percent"] < 15.0   # held bends: about 31 %
 
 
+@pytest.mark.parametrize("sense", ["clockwise", "anticlockwise"])
+def test_roll_lands_each_package_the_width_beside_the_line(sense):
+    """A roll (over the top, or under the bottom): each fold turns the package that the last
+    one made, lying 20-35 mm beyond the new line, onto the two layers beside it.  The
+    package lands the width (4 mm) from them, so the roll grows by the width and a layer
+    pair per fold; with the axis above the package's own top it doubled (4.8, 13.6, 31.2
+    mm, then penetrated)."""
+    pos, el = two_panels(60, 20, 600.0, 200.0, GAP)
+    flat = assemble_bag(pos, el, gap=GAP, size=10.0)
+    mesh = flat
+    lines = (250.0, 175.0, 85.0, -20.0, -135.0)
+    for x in lines:
+        mesh = fold(mesh, FoldSpec((x, 0.0), (0.0, 1.0), 4.0, "right", sense))
+    assert_valid(mesh, flat)
+    assert abs(area(mesh) / area(flat) - 1) < 2e-4
+    assert edge_strain(mesh)["flat"]["max_percent"] < 1e-6
+    height = np.ptp(mesh.positions[:, 2])
+    assert height <= len(lines) * (4.0 + GAP) + GAP + 1e-6
+    assert mesh.positions[:, 0].max() < -120.0        # rolled up to the last line
+
+
 @settings(max_examples=8, deadline=None, database=None, derandomize=True)
 @given(lines=st.lists(st.tuples(st.floats(0.0, np.pi), st.floats(-50.0, 50.0),
                                 st.sampled_from(["left", "right"]),

@@ -5,8 +5,8 @@ The moving part is the material with t > 0, t = s (X - P).N, s = +1 for side 'le
 for 'right'. 'over' folds (left + anticlockwise, right + clockwise) turn it over the top of
 the stack, the others under the bottom.
 
-Every moving point bends about one axis parallel to D at height z_c (the stack's top plus
-half the width, or its bottom minus half the width), at the radius its height gives,
+Every moving point bends about one axis parallel to D at height z_c (half the width above
+the stack's top, or below its bottom; see _axis_base), at the radius its height gives,
 R = |z_c - z|, so layers keep their spacing and never cross. A half turn is a polygon of
 `bend_resolution` chords whose vertices sit at the same angles on every layer (concentric,
 similar polygons). Material runs along it at the rate set by a nodal field rho: a point at
@@ -449,8 +449,61 @@ def fold(mesh, spec, check_penetration=True, _last_resort=True):
     makes elements next to them overlap, the hold is softened step by step, then the
     strained fabric relaxed, and a fold that still penetrates, or that would change the
     fabric area by more than MAX_AREA_CHANGE, is refused.
+
+    Where the moving side stands higher than the fabric it lands on, the axis is first set
+    so that the two meet the width apart (see _axis_base); should that fold penetrate or
+    lose area, the axis goes half the width above everything in reach.
     """
     spec.validate()
+    if not check_penetration or not _last_resort:
+        return _fold_at(mesh, spec, check_penetration, _last_resort, tight=False)
+    frame = _frame(spec)
+    if _axis_base(mesh, spec, frame, True) >= _axis_base(mesh, spec, frame, False) - 1e-9:
+        return _fold_at(mesh, spec, check_penetration, _last_resort, tight=False)
+    try:
+        tight = _fold_at(mesh, spec, check_penetration, _last_resort, tight=True)
+    except AirbagFoldError:
+        tight = None
+    if tight is not None and _area_change(tight) <= AREA_KEPT:
+        return tight
+    try:
+        return _fold_at(mesh, spec, check_penetration, _last_resort, tight=False)
+    except AirbagFoldError:
+        if tight is None:
+            raise
+        return tight
+
+
+def _axis_base(mesh, spec, frame, tight):
+    """The height (depth, for folds under the bottom) the axis keeps half the width above
+    (below).  Clear: the highest fabric within reach of the moving side's mirror image, so
+    that every layer of the moving side lands at least the width above everything there.
+    Tight: the moving side's top and the top of the fabric it lands on meet the width
+    apart (their mean height), unless the fabric crossing the line lies higher; a thick
+    package on the moving side then lands on the thin fabric beside the line, not the
+    width above its own top, so stacked folds (rolls) do not pile air up."""
+    p, _, nvec, s = frame
+    x = mesh.positions
+    t = s * ((x - p) @ nvec)
+    z = x[:, 2] if spec.over else -x[:, 2]
+    scale = max(max(float(np.ptp(x[:, k])) for k in range(3)), 1e-9)
+    eps = 1e-9 * scale
+    moving = t > eps
+    if not moving.any() or moving.all():
+        return -np.inf                       # _fold_with refuses with the reason
+    footprint = t >= -float(t.max()) - eps
+    if not tight:
+        return float(z[footprint].max())
+    el = mesh.elements
+    crossing = (element_min(t, el) < -eps) & (element_max(t, el) > eps)
+    at_line = np.unique(el[crossing][el[crossing] >= 0])
+    landing = footprint & ~moving
+    top_crossing = float(z[at_line].max()) if len(at_line) else -np.inf
+    top_landing = float(z[landing].max()) if landing.any() else float(z[moving].max())
+    return max(top_crossing, 0.5 * (float(z[moving].max()) + top_landing))
+
+
+def _fold_at(mesh, spec, check_penetration, _last_resort, tight):
     h = _edge_scale(mesh)
     holds = [(True, CONNECTOR_PULLS[0])] + [(False, pull) for pull in CONNECTOR_PULLS]
     good, last = [], None
@@ -467,7 +520,7 @@ def fold(mesh, spec, check_penetration=True, _last_resort=True):
             free_seen = False
         for roll, connector_pull in holds:
             out, _, had_free, change = _fold_with(mesh, spec, connector_pull, roll, h, True,
-                                                  unbent, joined)
+                                                  unbent, joined, tight)
             free_seen |= had_free
             if out is None:
                 continue                      # nothing to roll: the same as holding
@@ -482,7 +535,7 @@ def fold(mesh, spec, check_penetration=True, _last_resort=True):
         # relaxing the strained fabric on its surfaces often undoes a local overlap where
         # the line crosses an earlier bend obliquely: all attempts again, relaxed
         try:
-            out = fold(mesh, replace(spec, relax=True), check_penetration, _last_resort=False)
+            out = _fold_at(mesh, replace(spec, relax=True), check_penetration, False, tight)
             good.append((out, _area_change(out)))
         except AirbagFoldError:
             pass
@@ -491,9 +544,10 @@ def fold(mesh, spec, check_penetration=True, _last_resort=True):
         # penetrating (a full correction pushes fabric into what made it penetrate; better
         # a fold that loses some area than none), relaxed too: relaxed, a larger share may
         # go in without overlap
-        good, last = _kept_share(mesh, spec, h, check_penetration)
+        good, last = _kept_share(mesh, spec, h, check_penetration, tight)
         if relaxed and not any(change <= AREA_KEPT for _, change in good):
-            good += _kept_share(mesh, replace(spec, relax=True), h, check_penetration)[0]
+            good += _kept_share(mesh, replace(spec, relax=True), h, check_penetration,
+                                tight)[0]
     if good:
         out = good[0][0] if len(good) == 1 else _best(good)   # rolling or holding bends
         change = _signed_area_change(out)
@@ -560,7 +614,7 @@ def _near_line(folded, spec, h):
 
 
 def _fold_with(mesh, spec, connector_pull, roll, h, keep_area=True, unbent=True,
-               joined=False):
+               joined=False, tight=False):
     """One attempt at the fold with the given hold of the connectors (see solve_rho), with
     earlier bends parallel to the line rolling (see rolling.py) or held, and with fabric
     that does not cross the line turning rigidly (unbent) or wrapped into the bend.
@@ -580,13 +634,13 @@ def _fold_with(mesh, spec, connector_pull, roll, h, keep_area=True, unbent=True,
         raise AirbagFoldError("the fold line misses the bag: the whole bag would move "
                               f"(line through {tuple(spec.point)})")
     reach = float(t.max())
-    footprint = t >= -reach - eps
     z = x[:, 2]
+    base = _axis_base(mesh, spec, (p, d, nvec, s), tight)
     if spec.over:
-        z_c = float(z[footprint].max()) + 0.5 * spec.width
+        z_c = base + 0.5 * spec.width
         radius = z_c - z
     else:
-        z_c = float(z[footprint].min()) - 0.5 * spec.width
+        z_c = -base - 0.5 * spec.width
         radius = z - z_c
     chord_factor = _sinc(np.pi / (2 * n_rows))
     # stationary material may lie higher than the axis (outside the footprint): its rho only
@@ -737,7 +791,7 @@ def _fold_with(mesh, spec, connector_pull, roll, h, keep_area=True, unbent=True,
     count = valid.sum(axis=1)
     mid_phase = el_phase.sum(axis=1) / count
     in_bend_el = el_moving & (mid_phase < 1.0)
-    iso = radius * chord_factor
+    iso = np.maximum(radius, 0.5 * spec.width) * chord_factor     # as radius_eff
     deviation = np.where(moving & ~unbent,
                          np.abs(rho / np.where(moving, iso, 1.0) - 1.0), 0.0)
     el_dev = element_max(deviation, el)
@@ -810,7 +864,7 @@ def _split_warped(positions, elements, part, kind, candidates, phase, radius):
             np.concatenate([kind, kind[quad]]))
 
 
-def _kept_share(mesh, spec, h, check_penetration):
+def _kept_share(mesh, spec, h, check_penetration, tight=False):
     """Folds for when every hold penetrates with its area restored: each hold of
     KEPT_SHARE_PULLS (nested bends joined or not) with the largest share of its area defect
     restored that does not penetrate, found by bisection; a hold that penetrates with none
@@ -818,7 +872,8 @@ def _kept_share(mesh, spec, h, check_penetration):
     nothing restored, comes first: the fold as it was before the area correction.
     Returns the (mesh, area change) pairs found and the first mesh tried."""
     def attempt(pull, joined, share):
-        out, _, _, change = _fold_with(mesh, spec, pull, False, h, share, True, joined)
+        out, _, _, change = _fold_with(mesh, spec, pull, False, h, share, True, joined,
+                                       tight)
         ok = not (check_penetration and _penetrates(out, mesh, spec, h))
         return out, change, ok
     good, first = [], None
