@@ -2,10 +2,12 @@
 or an area change beyond the 0.02 % target comes out.
 
 Run: tools/freecad-python benchmarks/random_fold_pairs.py [--pairs 60] [--seed 7] [--coarsen]
+         [--folds 2]
 A 300 x 200 mm bag (10 mm quads, 0.4 mm gap) in plain numpy (no FreeCAD); lines at random
 angles through points up to 50 mm from the centre, width 2 or 4 mm, random side and sense.
 A result is valid when closed, consistently oriented and free of self-intersections.
 Each refusal (with its reason) and each area outlier is printed on a line of its own.
+--folds N folds N times instead of twice (each draw is then a sequence of N lines).
 --coarsen also coarsens each valid result at defaults (10 mm, re-mesh through Gmsh
 included): a coarse mesh counts when it is valid the same way and keeps the folded area
 to 1e-5.
@@ -39,6 +41,7 @@ def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--pairs", type=int, default=60)
     parser.add_argument("--seed", type=int, default=7)
+    parser.add_argument("--folds", type=int, default=2, help="folds per draw")
     parser.add_argument("--coarsen", action="store_true",
                         help="also coarsen every valid result at defaults (Gmsh re-mesh "
                              "included) and check the coarse mesh the same way")
@@ -52,7 +55,7 @@ def main():
     for k in range(args.pairs):
         mesh, lines = bag, []
         try:
-            for _ in range(2):
+            for _ in range(args.folds):
                 angle, offset = rng.uniform(0, np.pi), rng.uniform(-50, 50)
                 d = (np.cos(angle), np.sin(angle))
                 lines.append(f"{np.degrees(angle):.1f} deg at {offset:+.1f} mm")
