@@ -268,6 +268,21 @@ def test_roll_lands_each_package_the_width_beside_the_line(sense):
     assert mesh.positions[:, 0].max() < -120.0        # rolled up to the last line
 
 
+def test_roll_too_close_to_the_package_is_refused_with_the_distance_it_needs():
+    """The third line 5 mm from the package the second fold made: the package turns
+    rigidly and the bend would take 26 mm of fabric under it; the refusal says how far to
+    move the line, and a line that far away folds."""
+    pos, el = two_panels(60, 20, 600.0, 200.0, GAP)
+    mesh = assemble_bag(pos, el, gap=GAP, size=10.0)
+    for x in (250.0, 201.7):
+        mesh = fold(mesh, FoldSpec((x, 0.0), (0.0, 1.0), 4.0, "right", "clockwise"))
+    with pytest.raises(AirbagFoldError, match=r"lies 5\.0 mm beyond it, inside the 26\.3 mm "
+                       r"the bend takes there.*move the line about 21\.3 mm") as refused:
+        fold(mesh, FoldSpec((159.5, 0.0), (0.0, 1.0), 4.0, "right", "clockwise"))
+    assert "penetrate" in str(refused.value)
+    fold(mesh, FoldSpec((159.5 - 21.3, 0.0), (0.0, 1.0), 4.0, "right", "clockwise"))
+
+
 @settings(max_examples=8, deadline=None, database=None, derandomize=True)
 @given(lines=st.lists(st.tuples(st.floats(0.0, np.pi), st.floats(-50.0, 50.0),
                                 st.sampled_from(["left", "right"]),

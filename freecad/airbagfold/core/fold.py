@@ -494,13 +494,18 @@ def _axis_base(mesh, spec, frame, tight):
     footprint = t >= -float(t.max()) - eps
     if not tight:
         return float(z[footprint].max())
-    el = mesh.elements
-    crossing = (element_min(t, el) < -eps) & (element_max(t, el) > eps)
-    at_line = np.unique(el[crossing][el[crossing] >= 0])
+    at_line = _line_nodes(mesh.elements, t, eps)
     landing = footprint & ~moving
     top_crossing = float(z[at_line].max()) if len(at_line) else -np.inf
     top_landing = float(z[landing].max()) if landing.any() else float(z[moving].max())
     return max(top_crossing, 0.5 * (float(z[moving].max()) + top_landing))
+
+
+def _line_nodes(elements, t, eps):
+    """Nodes of the elements that reach the fold line (t = 0) or cross it."""
+    at = (element_min(t, elements) <= eps) & (element_max(t, elements) >= -eps)
+    nodes = elements[at]
+    return np.unique(nodes[nodes >= 0])
 
 
 def _fold_at(mesh, spec, check_penetration, _last_resort, tight):
@@ -565,7 +570,36 @@ def _fold_at(mesh, spec, check_penetration, _last_resort, tight):
     raise AirbagFoldError(
         f"the fold would make the fabric penetrate itself ({len(pairs)} element pairs "
         f"intersect, the first near ({where[0]:.1f}, {where[1]:.1f}, {where[2]:.1f}) mm); "
-        "try a larger width or another fold line")
+        + (_package_hint(mesh, spec) or "try a larger width or another fold line"))
+
+
+def _package_hint(mesh, spec):
+    """Advice for a fold whose moving side carries a package (fabric standing higher than
+    the layers crossing the line, e.g. the roll an earlier fold made) inside the fabric the
+    new bend takes: the package turns rigidly and cannot bend with it.  '' otherwise."""
+    frame = _frame(spec)
+    p, _, nvec, s = frame
+    x = mesh.positions
+    t = s * ((x - p) @ nvec)
+    z = x[:, 2] if spec.over else -x[:, 2]
+    eps = 1e-9 * max(max(float(np.ptp(x[:, k])) for k in range(3)), 1e-9)
+    at_line = _line_nodes(mesh.elements, t, eps)
+    if not len(at_line):
+        return ""
+    top = float(z[at_line].max())
+    package = (t > eps) & (z > top + 0.5 * spec.width)
+    if not package.any():
+        return ""
+    near = float(t[package].min())
+    base = _axis_base(mesh, spec, frame, True)
+    chord_factor = _sinc(np.pi / (2 * int(spec.bend_resolution)))
+    takes = np.pi * (base + 0.5 * spec.width - top) * chord_factor
+    if near >= takes:
+        return ""
+    return (f"fabric standing {float(z[package].max()) - top:.1f} mm above the layers at the "
+            f"line lies {near:.1f} mm beyond it, inside the {takes:.1f} mm the bend takes "
+            f"there, and cannot bend with it: move the line about {takes - near:.1f} mm "
+            f"farther from that fabric, or fold with a smaller width")
 
 
 def _penetrates(folded, before, spec, h):
