@@ -1,7 +1,7 @@
 """Self-intersections and clearance written apart from core/intersect.py, to check it.
 
-Plain and slower: a KD-tree on triangle centroids (radius from the largest triangle) as the
-broad phase, "an edge of one triangle crosses the other" in both directions as the narrow
+Plain and slower: a KD-tree on triangle centroids (radius from the largest triangle), then
+bounding spheres and boxes, as the broad phase, "an edge of one triangle crosses the other" in both directions as the narrow
 phase, and coplanar pairs compared in their common plane.  Conventions shared with the
 workbench: a quad n1-n2-n3-n4 is the triangles n1-n2-n3 and n1-n3-n4; polygons sharing a
 node are neighbours and never count; touching counts as intersecting.
@@ -93,26 +93,42 @@ def _pairs_intersect(t1, t2):
     return hit
 
 
-def intersecting_polygon_pairs(nodes, polygons):
-    """Set of (i, j), i < j, indices into polygons of intersecting non-neighbours."""
+def intersecting_polygon_pairs(nodes, polygons, chunk=1 << 20):
+    """Set of (i, j), i < j, indices into polygons of intersecting non-neighbours.
+
+    Candidates: centroids closer than the largest triangle's diameter (KD-tree), then
+    bounding spheres and axis-aligned boxes that meet; taken in chunks, so that tall stacks
+    (every triangle beside dozens of others) stay within memory."""
     _, xyz, tris, owner = _soup(nodes, polygons)
     if len(tris) < 2:
         return set()
     corners = xyz[tris]
     centroid = corners.mean(axis=1)
-    radius = np.linalg.norm(corners - centroid[:, None], axis=2).max()
-    cand = cKDTree(centroid).query_pairs(2 * radius * (1 + 1e-9), output_type="ndarray")
+    own_radius = np.linalg.norm(corners - centroid[:, None], axis=2).max(axis=1)
+    lo, hi = corners.min(axis=1), corners.max(axis=1)
+    slack = 1e-9 * max(float(np.ptp(xyz)), 1e-12)
+    cand_all = cKDTree(centroid).query_pairs(2 * own_radius.max() * (1 + 1e-9),
+                                             output_type="ndarray")
     ids, valid = np.zeros((len(polygons), 4), dtype=np.int64), np.zeros((len(polygons), 4), bool)
     for p, poly in enumerate(polygons):
         ids[p, :len(poly)], valid[p, :len(poly)] = poly, True
-    a, b = owner[cand[:, 0]], owner[cand[:, 1]]
-    shared = ((ids[a][:, :, None] == ids[b][:, None, :])
-              & valid[a][:, :, None] & valid[b][:, None, :])
-    cand = cand[~shared.any(axis=(1, 2))]
-    if not len(cand):
-        return set()
-    hit = _pairs_intersect(corners[cand[:, 0]], corners[cand[:, 1]])
-    return {tuple(sorted((int(owner[i]), int(owner[j])))) for i, j in cand[hit]}
+    found = set()
+    for start in range(0, len(cand_all), chunk):
+        cand = cand_all[start:start + chunk]
+        i, j = cand[:, 0], cand[:, 1]
+        near = (np.linalg.norm(centroid[i] - centroid[j], axis=1)
+                <= (own_radius[i] + own_radius[j]) * (1 + 1e-9))
+        near &= np.all((lo[i] <= hi[j] + slack) & (lo[j] <= hi[i] + slack), axis=1)
+        cand = cand[near]
+        a, b = owner[cand[:, 0]], owner[cand[:, 1]]
+        shared = ((ids[a][:, :, None] == ids[b][:, None, :])
+                  & valid[a][:, :, None] & valid[b][:, None, :])
+        cand = cand[~shared.any(axis=(1, 2))]
+        if not len(cand):
+            continue
+        hit = _pairs_intersect(corners[cand[:, 0]], corners[cand[:, 1]])
+        found |= {tuple(sorted((int(owner[i]), int(owner[j])))) for i, j in cand[hit]}
+    return found
 
 
 def count_self_intersections(nodes, polygons):

@@ -212,3 +212,37 @@ def test_driver_roll_plan_keeps_the_guarantees(tmp_path, freecad):
     # each roll is three packages the width apart, not piled up with air between them
     z = np.array([xyz[2] for xyz in nodes.values()])
     assert np.ptp(z) <= 3 * (4.0 + 0.4) + 0.4 + 1e-3
+
+
+DISC_HALVES = {
+    "name": "disc_halves",
+    "bag": {"outline": {"disc": {"diameter": 640}}, "gap": 0.4},
+    "mesh": {"size": 10},
+    "folds": [
+        {"point": [0, 0], "direction": [0, 1], "width": 4, "side": "right",
+         "sense": "clockwise"},
+        {"point": [0, 0], "direction": [1, 0], "width": 4, "side": "left",
+         "sense": "anticlockwise"},
+        {"point": [-80, 0], "direction": [0, 1], "width": 4, "side": "left",
+         "sense": "anticlockwise"},
+        {"point": [0, -80], "direction": [1, 0], "width": 4, "side": "right",
+         "sense": "clockwise"},
+    ]}
+
+
+def test_disc_folded_in_half_four_times_keeps_the_guarantees(tmp_path, freecad):
+    """Each fold doubles the stack: 32 layers where all four overlap.  The fourth bend's
+    innermost layer lies 31 mm above the bottom, joined to layers far below it; the
+    connectors must hold softly there or that layer folds over itself."""
+    report = run_plan(DISC_HALVES, str(tmp_path), pictures=False)
+    nodes, shells, _, reference = read_deck(str(tmp_path / "disc_halves.k"))
+    polys = [polygon_of(conn) for _, conn in shells.values()]
+    assert edge_check(polys) == (0, 0)
+    assert signed_volume(nodes, polys) > 0
+    assert count_self_intersections(nodes, polys) == 0
+    assert min_clearance(nodes, reference, polys, 30.0) >= 0.2
+    assert report["layers"] >= 16
+    assert report["edge_strain"]["flat"]["max_percent"] < 1e-6
+    area = sum(polygon_area([nodes[n] for n in p]) for p in polys)
+    ref = sum(polygon_area([reference[n] for n in p]) for p in polys)
+    assert abs(area / ref - 1) < 0.0002

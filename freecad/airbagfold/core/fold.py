@@ -82,8 +82,10 @@ FLAT_STRAIN = 1e-6              # a moved flat element strained more than this i
 SNAP_ROWS = 0.05                # a node within this fraction of a bend row counts as on it
 CONNECTOR_STIFFNESS = 1e4       # weight of "rho equal across a connector" against shear
 # hold of the connectors on their own rate, tried in turn: with the area restored after
-# the fold, the softest hold strains the fabric least and overlaps least (benchmark)
-CONNECTOR_PULLS = (0.1, 1.0, 1e2)
+# the fold, the softest hold strains the fabric least and overlaps least (benchmark); the
+# last, softer still, where every other one folds the innermost layer of a tall stack over
+# itself beside a connector (its rate must fall to a small radius there)
+CONNECTOR_PULLS = (0.1, 1.0, 1e2, 0.01)
 ACROSS_FRACTION = 0.2           # node pairs of a connector tied where R changes this much,
 ALONG_FRACTION = 0.7            # ... or t does (a connector crossing the line)
 BEND_SLOPE = 0.05               # a bend piece this steep (R change per length) or more ...
@@ -544,12 +546,14 @@ def _fold_at(mesh, spec, check_penetration, _last_resort, tight):
             good.append((out, _area_change(out)))
         except AirbagFoldError:
             pass
-    if not good and _last_resort:
+    if _last_resort and not any(change <= AREA_KEPT for _, change in good):
         # last resort: the holds with as much of the area restored as they take without
         # penetrating (a full correction pushes fabric into what made it penetrate; better
         # a fold that loses some area than none), relaxed too: relaxed, a larger share may
         # go in without overlap
-        good, last = _kept_share(mesh, spec, h, check_penetration, tight)
+        shares, first = _kept_share(mesh, spec, h, check_penetration, tight)
+        good += shares
+        last = first if last is None else last
         if relaxed and not any(change <= AREA_KEPT for _, change in good):
             good += _kept_share(mesh, replace(spec, relax=True), h, check_penetration,
                                 tight)[0]
