@@ -148,6 +148,28 @@ def test_relaxed_paper_case_study_strains_the_patches_less(tmp_path, freecad):
     assert after["max_percent"] < 0.8 * before["max_percent"]
 
 
+def deck_area_change(deck):
+    """Folded area over reference area, minus one, of a deck read by read_deck."""
+    nodes, shells, _, reference = deck
+    polys = [polygon_of(conn) for _, conn in shells.values()]
+    area = sum(polygon_area([nodes[n] for n in p]) for p in polys)
+    ref = sum(polygon_area([reference[n] for n in p]) for p in polys)
+    return area / ref - 1
+
+
+def assert_deck_guarantees(report, deck, least_layers):
+    """Closed, outward, no self-intersection, clearance kept (nodes farther apart than 30
+    mm on the fabric), flat panels unstrained, at least least_layers layers."""
+    nodes, shells, _, reference = deck
+    polys = [polygon_of(conn) for _, conn in shells.values()]
+    assert edge_check(polys) == (0, 0)
+    assert signed_volume(nodes, polys) > 0
+    assert count_self_intersections(nodes, polys) == 0
+    assert min_clearance(nodes, reference, polys, 30.0) >= 0.2
+    assert report["layers"] >= least_layers
+    assert report["edge_strain"]["flat"]["max_percent"] < 1e-6
+
+
 L_OBLIQUE = {
     "name": "l_oblique",
     "bag": {"outline": {"polygon": {"points": [[0, 0], [400, 0], [400, 180], [180, 180],
@@ -172,25 +194,13 @@ def l_oblique_deck(tmp_path_factory, freecad):
 
 def test_unseen_plan_keeps_the_guarantees(l_oblique_deck):
     """An L-shaped bag, oblique folds under the bottom, then over: judged on the deck."""
-    report, (nodes, shells, parts, reference) = l_oblique_deck
-    polys = [polygon_of(conn) for _, conn in shells.values()]
-    assert edge_check(polys) == (0, 0)
-    assert signed_volume(nodes, polys) > 0
-    assert count_self_intersections(nodes, polys) == 0
-    assert min_clearance(nodes, reference, polys, 30.0) >= 0.2
-    assert report["layers"] >= 8
-    assert report["edge_strain"]["flat"]["max_percent"] < 1e-6
-    area = sum(polygon_area([nodes[n] for n in p]) for p in polys)
-    ref = sum(polygon_area([reference[n] for n in p]) for p in polys)
-    assert abs(area / ref - 1) < 0.005
+    report, deck = l_oblique_deck
+    assert_deck_guarantees(report, deck, 8)
+    assert abs(deck_area_change(deck)) < 0.005
 
 
 def test_unseen_plan_meets_the_area_target(l_oblique_deck):
-    _, (nodes, shells, _, reference) = l_oblique_deck
-    polys = [polygon_of(conn) for _, conn in shells.values()]
-    area = sum(polygon_area([nodes[n] for n in p]) for p in polys)
-    ref = sum(polygon_area([reference[n] for n in p]) for p in polys)
-    assert abs(area / ref - 1) < 0.0002
+    assert abs(deck_area_change(l_oblique_deck[1])) < 0.0002
 
 
 def test_driver_roll_plan_keeps_the_guarantees(tmp_path, freecad):
@@ -198,19 +208,12 @@ def test_driver_roll_plan_keeps_the_guarantees(tmp_path, freecad):
     package turned onto the fabric beside the next line; judged on the deck."""
     report = run_plan(os.path.join(REPO, "examples", "driver_roll.json"), str(tmp_path),
                       pictures=False)
-    nodes, shells, _, reference = read_deck(str(tmp_path / "driver_roll.k"))
-    polys = [polygon_of(conn) for _, conn in shells.values()]
-    assert edge_check(polys) == (0, 0)
-    assert signed_volume(nodes, polys) > 0
-    assert count_self_intersections(nodes, polys) == 0
-    assert min_clearance(nodes, reference, polys, 30.0) >= 0.2
+    deck = read_deck(str(tmp_path / "driver_roll.k"))
+    assert_deck_guarantees(report, deck, 8)
     assert report["layers"] == 8
-    assert report["edge_strain"]["flat"]["max_percent"] < 1e-6
-    area = sum(polygon_area([nodes[n] for n in p]) for p in polys)
-    ref = sum(polygon_area([reference[n] for n in p]) for p in polys)
-    assert abs(area / ref - 1) < 0.0002
+    assert abs(deck_area_change(deck)) < 0.0002
     # each roll is three packages the width apart, not piled up with air between them
-    z = np.array([xyz[2] for xyz in nodes.values()])
+    z = np.array([xyz[2] for xyz in deck[0].values()])
     assert np.ptp(z) <= 3 * (4.0 + 0.4) + 0.4 + 1e-3
 
 
@@ -235,14 +238,6 @@ def test_disc_folded_in_half_four_times_keeps_the_guarantees(tmp_path, freecad):
     innermost layer lies 31 mm above the bottom, joined to layers far below it; the
     connectors must hold softly there or that layer folds over itself."""
     report = run_plan(DISC_HALVES, str(tmp_path), pictures=False)
-    nodes, shells, _, reference = read_deck(str(tmp_path / "disc_halves.k"))
-    polys = [polygon_of(conn) for _, conn in shells.values()]
-    assert edge_check(polys) == (0, 0)
-    assert signed_volume(nodes, polys) > 0
-    assert count_self_intersections(nodes, polys) == 0
-    assert min_clearance(nodes, reference, polys, 30.0) >= 0.2
-    assert report["layers"] >= 16
-    assert report["edge_strain"]["flat"]["max_percent"] < 1e-6
-    area = sum(polygon_area([nodes[n] for n in p]) for p in polys)
-    ref = sum(polygon_area([reference[n] for n in p]) for p in polys)
-    assert abs(area / ref - 1) < 0.0002
+    deck = read_deck(str(tmp_path / "disc_halves.k"))
+    assert_deck_guarantees(report, deck, 16)
+    assert abs(deck_area_change(deck)) < 0.0002
