@@ -469,11 +469,14 @@ def fold(mesh, spec, check_penetration=True, _last_resort=True):
     if tight is not None and _area_change(tight) <= AREA_KEPT:
         return tight
     try:
-        return _fold_at(mesh, spec, check_penetration, _last_resort, tight=False)
+        clear = _fold_at(mesh, spec, check_penetration, _last_resort, tight=False)
     except AirbagFoldError:
         if tight is None:
             raise
         return tight
+    if tight is not None and _area_change(tight) < _area_change(clear):
+        return tight
+    return clear
 
 
 def _axis_base(mesh, spec, frame, tight):
