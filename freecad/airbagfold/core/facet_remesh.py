@@ -359,8 +359,8 @@ def _even_boundaries(sheet, pieces, fixed, strips, size):
 
 def _geo_script(sheet, size, pieces, strips):
     """The Gmsh script of a sheet: every chain cut into its pieces (fixed segments), the
-    facets as plane surfaces meshed at `size` mm, strips transfinite.  Returns the script and the points'
-    coordinates in Gmsh point order (1-based ids)."""
+    facets as plane surfaces meshed at `size` mm, strips transfinite.  Returns the script
+    and the points' coordinates in Gmsh point order (1-based ids)."""
     lines = ["Mesh.Algorithm = 6;", "Mesh.RecombineAll = 1;",
              "Mesh.RecombinationAlgorithm = 1;",
              "Mesh.CharacteristicLengthExtendFromBoundary = 0;",

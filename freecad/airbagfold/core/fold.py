@@ -487,12 +487,7 @@ def _axis_base(mesh, spec, frame, tight):
     apart (their mean height), unless the fabric crossing the line lies higher; a thick
     package on the moving side then lands on the thin fabric beside the line, not the
     width above its own top, so stacked folds (rolls) do not pile air up."""
-    p, _, nvec, s = frame
-    x = mesh.positions
-    t = s * ((x - p) @ nvec)
-    z = x[:, 2] if spec.over else -x[:, 2]
-    scale = max(max(float(np.ptp(x[:, k])) for k in range(3)), 1e-9)
-    eps = 1e-9 * scale
+    t, z, eps = _across_and_up(mesh, spec, frame)
     moving = t > eps
     if not moving.any() or moving.all():
         return -np.inf                       # _fold_with refuses with the reason
@@ -504,6 +499,16 @@ def _axis_base(mesh, spec, frame, tight):
     top_crossing = float(z[at_line].max()) if len(at_line) else -np.inf
     top_landing = float(z[landing].max()) if landing.any() else float(z[moving].max())
     return max(top_crossing, 0.5 * (float(z[moving].max()) + top_landing))
+
+
+def _across_and_up(mesh, spec, frame):
+    """Each node's distance t across the line into the moving side, its height in the
+    fold's sense (z for folds over the top, -z under the bottom), and the length below
+    which a distance counts as zero."""
+    p, _, nvec, s = frame
+    x = mesh.positions
+    scale = max(max(float(np.ptp(x[:, k])) for k in range(3)), 1e-9)
+    return s * ((x - p) @ nvec), (x[:, 2] if spec.over else -x[:, 2]), 1e-9 * scale
 
 
 def _line_nodes(elements, t, eps):
@@ -585,11 +590,7 @@ def _package_hint(mesh, spec):
     the layers crossing the line, e.g. the roll an earlier fold made) inside the fabric the
     new bend takes: the package turns rigidly and cannot bend with it.  '' otherwise."""
     frame = _frame(spec)
-    p, _, nvec, s = frame
-    x = mesh.positions
-    t = s * ((x - p) @ nvec)
-    z = x[:, 2] if spec.over else -x[:, 2]
-    eps = 1e-9 * max(max(float(np.ptp(x[:, k])) for k in range(3)), 1e-9)
+    t, z, eps = _across_and_up(mesh, spec, frame)
     at_line = _line_nodes(mesh.elements, t, eps)
     if not len(at_line):
         return ""
