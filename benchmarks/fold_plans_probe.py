@@ -5,8 +5,9 @@ change and validity of what comes out.
 Run: tools/freecad-python benchmarks/fold_plans_probe.py [NAME ...]
 (names: substrings of the plan names printed; none: every plan). A result is valid when
 closed, consistently oriented and free of self-intersections; the bends' and transient
-patches' edge strain (99th percentile and maximum) says how well their shape is kept. The disc is meshed in a
-process of its own through FreeCAD (fold_benchmark.py's child), then everything is core.
+patches' edge strain (99th percentile and maximum) says how well their shape is kept.
+The disc is meshed in a process of its own through FreeCAD (fold_benchmark.py's child),
+then everything is core.
 """
 import os
 import sys

@@ -1,8 +1,8 @@
 """Self-intersections and clearance written apart from core/intersect.py, to check it.
 
 Plain and slower: a KD-tree on triangle centroids (radius from the largest triangle), then
-bounding spheres and boxes, as the broad phase, "an edge of one triangle crosses the other" in both directions as the narrow
-phase, and coplanar pairs compared in their common plane.  Conventions shared with the
+bounding spheres and boxes, as the broad phase, "an edge of one triangle crosses the other"
+in both directions as the narrow phase, and coplanar pairs compared in their common plane.  Conventions shared with the
 workbench: a quad n1-n2-n3-n4 is the triangles n1-n2-n3 and n1-n3-n4; polygons sharing a
 node are neighbours and never count; touching counts as intersecting.
 """
