@@ -462,8 +462,12 @@ def fold(mesh, spec, check_penetration=True, _last_resort=True):
     frame = _frame(spec)
     if _axis_base(mesh, spec, frame, True) >= _axis_base(mesh, spec, frame, False) - 1e-9:
         return _fold_at(mesh, spec, check_penetration, _last_resort, tight=False)
+    # the tight axis without the last resorts (relaxed retries, area shares): should it
+    # not keep the area, the clear axis gets them, so that a refusal costs one ladder of them
     try:
-        tight = _fold_at(mesh, spec, check_penetration, _last_resort, tight=True)
+        tight = _fold_at(mesh, spec, check_penetration, False, tight=True)
+        if _area_change(tight) > MAX_AREA_CHANGE:
+            tight = None
     except AirbagFoldError:
         tight = None
     if tight is not None and _area_change(tight) <= AREA_KEPT:
