@@ -62,10 +62,16 @@ def build_document(plan, doc, progress=_console_progress):
     progress(f"meshing the bag (Gmsh, element size {plan['mesh']['size']:g} mm)"
              + (f" and folding it {len(plan['folds'])} times" if plan["folds"] else ""))
     started = time.time()
-    doc.recompute()
-    error = _first_error(doc)
-    if error:
-        raise AirbagFoldError(error)
+    for k, obj in enumerate(steps):
+        # step by step (each with what it depends on), so that a long plan shows progress
+        step_started = time.time()
+        doc.recompute([obj])
+        error = _first_error(doc)
+        if error:
+            raise AirbagFoldError(error)
+        progress(f"step {k + 1} of {len(steps)}, {obj.Label}: {obj.ElementCount} elements "
+                 f"in {time.time() - step_started:.1f} s")
+    doc.recompute()                          # anything else the plan made
     progress(f"meshed and folded in {time.time() - started:.1f} s: "
               f"{steps[-1].NodeCount} nodes, {steps[-1].ElementCount} elements")
     return steps

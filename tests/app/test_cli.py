@@ -1,6 +1,7 @@
 """The command line as a user runs it: ./airbagfold run PLAN --out DIR."""
 import json
 import os
+import re
 import stat
 import subprocess
 
@@ -33,7 +34,8 @@ def test_demo_plan_runs_and_writes_the_three_files(tmp_path):
                                        "seed_disc_step0.png"]
     report = json.loads((out / "report.json").read_text())
     assert report["closed"] and report["nodes"] > 5000
-    assert "meshing the bag" in result.stderr          # progress is shown
+    assert "meshing the bag" in result.stderr          # progress is shown, step by step
+    assert re.search(r"step 1 of 1, BagMesh: \d+ elements in [\d.]+ s", result.stderr)
 
 
 def write_plan(tmp_path, plan):
