@@ -46,6 +46,9 @@ def main():
                         help="also coarsen every valid result at defaults (Gmsh re-mesh "
                              "included) and check the coarse mesh the same way")
     args = parser.parse_args()
+    if args.folds < 1 or args.pairs < 1:
+        parser.error(f"--folds and --pairs must be at least 1, got {args.folds} and "
+                     f"{args.pairs}")
     pos, el = two_panels(30, 20, 300.0, 200.0, 0.4)
     bag = assemble_bag(pos, el, gap=0.4, size=10.0)
     rng = np.random.default_rng(args.seed)

@@ -71,7 +71,6 @@ def build_document(plan, doc, progress=_console_progress):
             raise AirbagFoldError(error)
         progress(f"step {k + 1} of {len(steps)}, {obj.Label}: {obj.ElementCount} elements "
                  f"in {time.time() - step_started:.1f} s")
-    doc.recompute()                          # anything else the plan made
     progress(f"meshed and folded in {time.time() - started:.1f} s: "
               f"{steps[-1].NodeCount} nodes, {steps[-1].ElementCount} elements")
     return steps

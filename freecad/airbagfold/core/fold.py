@@ -457,15 +457,17 @@ def fold(mesh, spec, check_penetration=True, _last_resort=True):
     lose area, the axis goes half the width above everything in reach.
     """
     spec.validate()
-    if not check_penetration or not _last_resort:
-        return _fold_at(mesh, spec, check_penetration, _last_resort, tight=False)
     frame = _frame(spec)
-    if _axis_base(mesh, spec, frame, True) >= _axis_base(mesh, spec, frame, False) - 1e-9:
-        return _fold_at(mesh, spec, check_penetration, _last_resort, tight=False)
+    clear_base = _axis_base(mesh, spec, frame, False)
+    if not check_penetration or not _last_resort:
+        return _fold_at(mesh, spec, check_penetration, _last_resort, clear_base)
+    tight_base = _axis_base(mesh, spec, frame, True)
+    if tight_base >= clear_base - 1e-9:
+        return _fold_at(mesh, spec, check_penetration, _last_resort, clear_base)
     # the tight axis without the last resorts (relaxed retries, area shares): should it
     # not keep the area, the clear axis gets them, so that a refusal costs one ladder of them
     try:
-        tight = _fold_at(mesh, spec, check_penetration, False, tight=True)
+        tight = _fold_at(mesh, spec, check_penetration, False, tight_base)
         if _area_change(tight) > MAX_AREA_CHANGE:
             tight = None
     except AirbagFoldError:
@@ -473,7 +475,7 @@ def fold(mesh, spec, check_penetration=True, _last_resort=True):
     if tight is not None and _area_change(tight) <= AREA_KEPT:
         return tight
     try:
-        clear = _fold_at(mesh, spec, check_penetration, _last_resort, tight=False)
+        clear = _fold_at(mesh, spec, check_penetration, _last_resort, clear_base)
     except AirbagFoldError:
         if tight is None:
             raise
@@ -522,7 +524,8 @@ def _line_nodes(elements, t, eps):
     return np.unique(nodes[nodes >= 0])
 
 
-def _fold_at(mesh, spec, check_penetration, _last_resort, tight):
+def _fold_at(mesh, spec, check_penetration, _last_resort, base):
+    """fold() with the axis half the width beyond `base` (see _axis_base)."""
     h = _edge_scale(mesh)
     holds = [(True, CONNECTOR_PULLS[0])] + [(False, pull) for pull in CONNECTOR_PULLS]
     good, last = [], None
@@ -539,7 +542,7 @@ def _fold_at(mesh, spec, check_penetration, _last_resort, tight):
             free_seen = False
         for roll, connector_pull in holds:
             out, _, had_free, change = _fold_with(mesh, spec, connector_pull, roll, h, True,
-                                                  unbent, joined, tight)
+                                                  unbent, joined, base)
             free_seen |= had_free
             if out is None:
                 continue                      # nothing to roll: the same as holding
@@ -554,7 +557,7 @@ def _fold_at(mesh, spec, check_penetration, _last_resort, tight):
         # relaxing the strained fabric on its surfaces often undoes a local overlap where
         # the line crosses an earlier bend obliquely: all attempts again, relaxed
         try:
-            out = _fold_at(mesh, replace(spec, relax=True), check_penetration, False, tight)
+            out = _fold_at(mesh, replace(spec, relax=True), check_penetration, False, base)
             good.append((out, _area_change(out)))
         except AirbagFoldError:
             pass
@@ -563,12 +566,12 @@ def _fold_at(mesh, spec, check_penetration, _last_resort, tight):
         # penetrating (a full correction pushes fabric into what made it penetrate; better
         # a fold that loses some area than none), relaxed too: relaxed, a larger share may
         # go in without overlap
-        shares, first = _kept_share(mesh, spec, h, check_penetration, tight)
+        shares, first = _kept_share(mesh, spec, h, check_penetration, base)
         good += shares
         last = first if last is None else last
         if relaxed and not any(change <= AREA_KEPT for _, change in good):
             good += _kept_share(mesh, replace(spec, relax=True), h, check_penetration,
-                                tight)[0]
+                                base)[0]
     if good:
         out = good[0][0] if len(good) == 1 else _best(good)   # rolling or holding bends
         change = _signed_area_change(out)
@@ -660,10 +663,11 @@ def _near_line(folded, spec, h):
 
 
 def _fold_with(mesh, spec, connector_pull, roll, h, keep_area=True, unbent=True,
-               joined=False, tight=False):
+               joined=False, base=None):
     """One attempt at the fold with the given hold of the connectors (see solve_rho), with
     earlier bends parallel to the line rolling (see rolling.py) or held, and with fabric
-    that does not cross the line turning rigidly (unbent) or wrapped into the bend.
+    that does not cross the line turning rigidly (unbent) or wrapped into the bend; the
+    axis half the width beyond `base` (see _axis_base; None: the clear one).
     Returns the folded mesh, the number of bends that rolled and whether any fabric was
     found not to cross the line."""
     p, d, nvec, s = _frame(spec)
@@ -681,7 +685,8 @@ def _fold_with(mesh, spec, connector_pull, roll, h, keep_area=True, unbent=True,
                               f"(line through {tuple(spec.point)})")
     reach = float(t.max())
     z = x[:, 2]
-    base = _axis_base(mesh, spec, (p, d, nvec, s), tight)
+    if base is None:
+        base = _axis_base(mesh, spec, (p, d, nvec, s), False)
     if spec.over:
         z_c = base + 0.5 * spec.width
         radius = z_c - z
@@ -910,7 +915,7 @@ def _split_warped(positions, elements, part, kind, candidates, phase, radius):
             np.concatenate([kind, kind[quad]]))
 
 
-def _kept_share(mesh, spec, h, check_penetration, tight=False):
+def _kept_share(mesh, spec, h, check_penetration, base=None):
     """Folds for when every hold penetrates with its area restored: each hold of
     KEPT_SHARE_PULLS (nested bends joined or not) with the largest share of its area defect
     restored that does not penetrate, found by bisection; a hold that penetrates with none
@@ -919,7 +924,7 @@ def _kept_share(mesh, spec, h, check_penetration, tight=False):
     Returns the (mesh, area change) pairs found and the first mesh tried."""
     def attempt(pull, joined, share):
         out, _, _, change = _fold_with(mesh, spec, pull, False, h, share, True, joined,
-                                       tight)
+                                       base)
         ok = not (check_penetration and _penetrates(out, mesh, spec, h))
         return out, change, ok
     good, first = [], None
