@@ -8,7 +8,8 @@ exaggerated (the caption says by how much).
 import numpy as np
 
 from .core.geometry import element_normals
-from .core.layered_mesh import KIND_BEND, KIND_TRANSIENT, PART_BOTTOM, PART_RIM, PART_TOP
+from .core.layered_mesh import (KIND_BEND, KIND_TRANSIENT, KIND_TRANSIENT_BEND, PART_BOTTOM,
+                               PART_RIM, PART_TOP)
 
 PART_COLOURS = {PART_BOTTOM: (0.36, 0.55, 0.80), PART_TOP: (0.72, 0.84, 0.97),
                 PART_RIM: (0.25, 0.25, 0.30)}
@@ -48,6 +49,8 @@ def render_png(mesh, path, title="", elevation=35.0, azimuth=-60.0, z_scale=1.0,
     base[mesh.kind == KIND_BEND] = 0.4 * base[mesh.kind == KIND_BEND] + 0.6 * np.array(BEND_TINT)
     tr = mesh.kind == KIND_TRANSIENT
     base[tr] = 0.8 * base[tr] + 0.2 * np.array(TRANSIENT_TINT)
+    tb = mesh.kind == KIND_TRANSIENT_BEND       # where a bend crosses a connector
+    base[tb] = 0.4 * base[tb] + 0.6 * np.array(TRANSIENT_TINT)
     colours = np.clip(base * shade[:, None], 0, 1)
     order = np.argsort(depth)
 

@@ -9,7 +9,8 @@ from freecad.airbagfold.core import geometry, topology
 from freecad.airbagfold.core.bag_assembly import assemble_bag
 from freecad.airbagfold.core.errors import AirbagFoldError
 from freecad.airbagfold.core.fold import FoldSpec, fold
-from freecad.airbagfold.core.layered_mesh import KIND_BEND, PART_RIM
+from freecad.airbagfold.core.layered_mesh import (KIND_BEND, KIND_TRANSIENT_BEND, PART_RIM,
+                                                  is_bend)
 from freecad.airbagfold.core.report import edge_strain, layer_count
 from meshes import two_panels
 
@@ -95,6 +96,35 @@ def test_bend_is_chord_isometric_and_flats_rigid(bag):
     assert np.abs(l / r - 1).max() < 0.01
 
 
+def test_a_bend_crossing_an_earlier_bend_makes_it_a_transient_bend(bag):
+    """The paper's transient patch: where a fold's bend crosses an earlier bend (or bends
+    the transient patch that bend left), that fabric cannot take the isometric rate and is
+    a transient bend; the rest of the earlier bend, and the new bend's own rows, stay bend.
+    A first fold has none."""
+    first = fold(bag, FoldSpec((60.0, 0.0), (0.0, 1.0), 4.0, "right", "clockwise"))
+    assert not (first.kind == KIND_TRANSIENT_BEND).any()
+    u_el = first.elements[first.kind == KIND_BEND]
+    second = fold(first, FoldSpec((0.0, 40.0), (1.0, 0.0), 4.0, "left", "anticlockwise"))
+    assert_valid(second, first)
+    patch = second.kind == KIND_TRANSIENT_BEND
+    assert patch.any() and (second.kind == KIND_BEND).any()
+    # every transient bend is fabric the first fold moved (reference x beyond its line)
+    # inside the second bend (reference y beyond 40 mm, within the half turn the stack's
+    # top takes there), and the first fold's U is among it
+    centre = np.array([second.reference[e[e >= 0]].mean(axis=0)
+                       for e in second.elements[patch]])
+    bend_reach = np.pi * (2.0 + 4.0 + 3 * GAP) + 1.0
+    assert (centre[:, 0] > 60.0 - 1e-6).all()
+    assert (centre[:, 1] > 40.0 - 1e-6).all() and (centre[:, 1] < 40.0 + bend_reach).all()
+    assert (centre[:, 0] < 60.0 + np.pi * (2.0 + GAP)).any()
+    # the U outside the second bend keeps its kind, and the report gives the patch apart
+    u_nodes = np.unique(u_el[u_el >= 0])
+    away = np.isin(second.elements, u_nodes).all(axis=1) & (second.part != PART_RIM) & \
+        (second.reference[np.maximum(second.elements, 0), 1].min(axis=1) < 0.0)
+    assert away.any() and (second.kind[away] == KIND_BEND).all()
+    assert edge_strain(second)["transient bend"]["edges"] > 0
+
+
 def test_chained_folds_zigzag_keep_area(bag):
     mesh = bag
     for k, x in enumerate((80.0, 40.0, 0.0)):
@@ -161,7 +191,7 @@ def test_relaxation_lowers_the_strain_of_the_transient_patches(bag):
     assert worst[1] <= worst[0] and p99[1] < 1.1 * p99[0]
     # relaxed nodes slide on their layers: level fabric keeps its heights
     assert relaxed.n_nodes == plain.n_nodes
-    level = plain.elements[(plain.kind != KIND_BEND) & (plain.part != PART_RIM)]
+    level = plain.elements[~is_bend(plain.kind) & (plain.part != PART_RIM)]
     level = level[level >= 0]
     assert np.array_equal(relaxed.positions[level, 2], plain.positions[level, 2])
 

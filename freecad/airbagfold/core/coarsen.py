@@ -57,7 +57,7 @@ from .errors import AirbagFoldError
 from .facet_remesh import remesh_facets
 from .geometry import element_areas, element_normals, element_side_lengths
 from .intersect import closest_points_on_triangles, self_intersections
-from .layered_mesh import KIND_BEND, KIND_RIM, LayeredMesh
+from .layered_mesh import KIND_RIM, LayeredMesh, is_bend, kind_family
 from .quality import aspect_ratio, characteristic_length, scaled_jacobian, warpage_deg
 from .relocate import SourceMap, relocate
 from .strip_collapse import ring_merges, strip_rings
@@ -368,7 +368,7 @@ def _merge_pass(pos, ref, el, part, kind, spec, skip):
     parts, kinds and the nodes whose neighbourhood changed."""
     n_nodes = len(pos)
     none = np.zeros(n_nodes, dtype=bool)
-    group = part.astype(np.int64) * 8 + kind.astype(np.int64)
+    group = part.astype(np.int64) * 8 + kind_family(kind).astype(np.int64)
     cand, _ = _candidates(el, pos, ref, n_nodes, spec, skip)
     if not len(cand):
         return el, part, kind, none
@@ -376,7 +376,7 @@ def _merge_pass(pos, ref, el, part, kind, spec, skip):
     start, star = node_elements(el, n_nodes)
     tests, ci, nodes_of_star, e, new_el, alive = _check(
         pos, ref, el, cand, start, star, degree, bits, feature_keys, n_nodes, spec,
-        kind == KIND_BEND)
+        is_bend(kind))
     ok = np.logical_and.reduce(list(tests.values()))
     win = _independent(ok, ci, nodes_of_star, n_nodes)
     for _ in range(4):          # undo merges that break the edge structure, then retry
@@ -427,7 +427,8 @@ def _join_triangles(pos, ref, el, part, kind, tolerance):
         return el, part, kind
     i, j = order[same], order[same + 1]
     ti, tj = owner[i], owner[j]
-    ok = (part[tri[ti]] == part[tri[tj]]) & (kind[tri[ti]] == kind[tri[tj]]) & (ti != tj)
+    family = kind_family(kind)
+    ok = (part[tri[ti]] == part[tri[tj]]) & (family[tri[ti]] == family[tri[tj]]) & (ti != tj)
     # ti runs p -> q -> o_i and tj q -> p -> o_j: their outline is p, o_j, q, o_i
     p, q = sides[i, 0], sides[i, 1]
     quad = np.stack([p, opposite[j], q, opposite[i]], axis=1)
@@ -440,7 +441,7 @@ def _join_triangles(pos, ref, el, part, kind, tolerance):
         return np.einsum("ij,ij->i", np.cross(pos[b_] - pos[a_], pos[c_] - pos[a_]), vec) > 0
     convex = (oriented(quad[:, 0], quad[:, 1], quad[:, 2]) & oriented(quad[:, 0], quad[:, 2], quad[:, 3])
               & oriented(quad[:, 1], quad[:, 2], quad[:, 3]) & oriented(quad[:, 1], quad[:, 3], quad[:, 0]))
-    limit = np.where(kind[tri[ti]] == KIND_BEND, BEND_ASPECT, MAX_ASPECT)
+    limit = np.where(is_bend(kind[tri[ti]]), BEND_ASPECT, MAX_ASPECT)
     ok &= convex & (ar <= limit) & (warp <= 1.0) & (warp_ref <= 1.0)
     # a pair of triangles whose corners lie off the plane beyond the tolerance stays
     diag_gap = np.abs(np.einsum("ij,ij->i", pos[quad[:, 3]] - pos[quad[:, 0]],
@@ -460,6 +461,8 @@ def _join_triangles(pos, ref, el, part, kind, tolerance):
     win = idx[(best[ti[idx]] == rank) & (best[tj[idx]] == rank)]
     out = el.copy()
     out[tri[ti[win]]] = quad[win]
+    kind = kind.copy()          # a bend quad joined from a transient bend is transient
+    kind[tri[ti[win]]] = np.maximum(kind[tri[ti[win]]], kind[tri[tj[win]]])
     keep = np.ones(len(el), dtype=bool)
     keep[tri[tj[win]]] = False
     return out[keep], part[keep], kind[keep]
@@ -478,7 +481,7 @@ def _strip_pass(pos, ref, el, part, kind, spec, frozen):
     rings, c4 = strip_rings(pos, ref, el, STRIP_FACTOR * spec.target_size, sliver, frozen)
     if not rings:
         return el, part, kind, 0
-    group = part.astype(np.int64) * 8 + kind.astype(np.int64)
+    group = part.astype(np.int64) * 8 + kind_family(kind).astype(np.int64)
     degree, bits, feature_keys = _node_features(el, group, n)
     start, star = node_elements(el, n)
     # candidates: each ring collapsed towards either side
@@ -572,7 +575,7 @@ def _movable(pos, ref, el, part, kind, frozen):
     feature line or on one straight through it (two feature edges in line, now and in
     the reference)."""
     n = len(pos)
-    group = part.astype(np.int64) * 8 + kind.astype(np.int64)
+    group = part.astype(np.int64) * 8 + kind_family(kind).astype(np.int64)
     degree, _, keys = _node_features(el, group, n)
     rim = np.zeros(n, dtype=bool)
     rim[_nodes4(el[kind == KIND_RIM]).ravel()] = True

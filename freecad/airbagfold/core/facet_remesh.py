@@ -1,8 +1,9 @@
 """Re-mesh of a folded bag's planar facets in reference space, through Gmsh.
 
 A fold moves flat fabric rigidly and bends it along chords, so its result is a set of
-planar facets (connected elements of one part and kind in one plane: flat layers, chord
-rows of bends, in-plane transient patches) joined along straight creases.  Each facet is
+planar facets (connected elements of one part and kind in one plane, a transient bend
+counted with its bend: flat layers, chord rows of bends, in-plane transient patches)
+joined along straight creases.  Each facet is
 a polygon in the reference (unfolded) plane of its panel, mapped into 3D piecewise
 affinely by the input elements.  Meshing every facet anew in the reference plane, with
 its boundary chains as Gmsh curves shared by the facets on either side, and placing each
@@ -31,7 +32,7 @@ from scipy.spatial import cKDTree
 from .errors import AirbagFoldError
 from .geometry import element_normals, element_vector_areas
 from .quality import characteristic_length
-from .layered_mesh import KIND_RIM, LayeredMesh
+from .layered_mesh import KIND_RIM, LayeredMesh, kind_family
 from .topology import directed_edges, edge_incidence, flip_elements
 
 FACET_ANGLE_DEG = 1e-3      # elements joined across an edge this flat are one facet
@@ -74,7 +75,8 @@ def planar_facets(mesh):
     normal = element_normals(mesh.positions, el)
     flat = np.einsum("ij,ij->i", normal[e1], normal[e2]) >= np.cos(np.radians(FACET_ANGLE_DEG))
     member = mesh.kind != KIND_RIM
-    join = flat & (mesh.part[e1] == mesh.part[e2]) & (mesh.kind[e1] == mesh.kind[e2]) \
+    family = kind_family(mesh.kind)
+    join = flat & (mesh.part[e1] == mesh.part[e2]) & (family[e1] == family[e2]) \
         & member[e1] & member[e2]
     m = len(el)
     graph = coo_matrix((np.ones(join.sum()), (e1[join], e2[join])), shape=(m, m))
@@ -534,8 +536,9 @@ def _remesh_pass(mesh, facet, size, gmsh, free=(), cache=None):
     meshes by script): (mesh, facets whose new mesh is wrong, info)."""
     el = mesh.elements
     n_facets = int(facet.max() + 1)
+    # a facet of bend and transient bend (strained) elements is re-meshed as the latter
     facet_kind = np.zeros(n_facets, dtype=np.int8)
-    facet_kind[facet[facet >= 0]] = mesh.kind[facet >= 0]
+    np.maximum.at(facet_kind, facet[facet >= 0], mesh.kind[facet >= 0])
     kept = facet < 0
     fixed = np.zeros(mesh.n_nodes, dtype=bool)
     fixed[el[kept][el[kept] >= 0]] = True

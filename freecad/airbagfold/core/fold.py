@@ -70,7 +70,8 @@ from .rolling import corner_vertices, find_rolling_bends, zone_nodes
 from .errors import AirbagFoldError
 from .geometry import area_gradient, element_areas, element_side_lengths
 from .report import edge_strain
-from .layered_mesh import KIND_BEND, KIND_FLAT, KIND_RIM, KIND_TRANSIENT, LayeredMesh
+from .layered_mesh import (KIND_BEND, KIND_FLAT, KIND_RIM, KIND_TRANSIENT, KIND_TRANSIENT_BEND,
+                           LayeredMesh, is_bend)
 from .topology import edge_incidence, element_any, element_max, element_min
 
 SIDES = ("left", "right")
@@ -181,7 +182,7 @@ def _rate_edges(positions, elements, kinds, radius_eff, along_t=None, joined=Fal
     length = np.maximum(np.linalg.norm(positions[a] - positions[b], axis=1), 1e-300)
     area = element_areas(positions, elements)
     weight = np.bincount(inverse, 0.5 * area[owner], len(a)) / length ** 2
-    connector_el = (kinds == KIND_RIM) | (kinds == KIND_BEND)
+    connector_el = (kinds == KIND_RIM) | is_bend(kinds)
     conn_nodes = np.zeros(n, dtype=bool)
     if connector_el.any():
         # across a connector: any two nodes of one connector element between which the
@@ -204,7 +205,7 @@ def _rate_edges(positions, elements, kinds, radius_eff, along_t=None, joined=Fal
         if joined:
             slope = np.where(ok, climb / np.maximum(dist, 1e-300), 0.0).reshape(-1, 6)
             top = slope.max(axis=1, keepdims=True)
-            steep |= ((kinds[connector_el] == KIND_BEND)[:, None] & (top > BEND_SLOPE)
+            steep |= (is_bend(kinds[connector_el])[:, None] & (top > BEND_SLOPE)
                       & (slope > OBLIQUE_FRACTION * top)).ravel()
             pa, pb, dist, steep = pa[ok], pb[ok], dist[ok], steep[ok]
         # and along t: a connector running across the fold line must not change its rate
@@ -215,7 +216,7 @@ def _rate_edges(positions, elements, kinds, radius_eff, along_t=None, joined=Fal
         # nested bends (the layers of one earlier fold) side by side: one rate, or the
         # new fold shifts one against the other and their walls cross
         if joined == NESTED:
-            bend_nodes = np.unique(ce[(kinds[connector_el] == KIND_BEND)[:, None] & (ce >= 0)])
+            bend_nodes = np.unique(ce[is_bend(kinds[connector_el])[:, None] & (ce >= 0)])
             reach = NESTED_REACH * np.sqrt(np.median(area))
             near = cKDTree(positions[bend_nodes]).query_pairs(reach, output_type="ndarray")
             pa = np.concatenate([pa, bend_nodes[near[:, 0]]])
@@ -253,7 +254,7 @@ def _unbent_fabric(mesh, moving, exclude=None):
     el, kind, n = mesh.elements, mesh.kind, mesh.n_nodes
     # a sheet wholly on the moving side is closed off by earlier bends; with none of them
     # wholly moving there is nothing to find (quick exit: the usual case)
-    be = el[kind == KIND_BEND]
+    be = el[is_bend(kind)]
     if not np.where(be >= 0, moving[np.maximum(be, 0)], True).all(axis=1).any():
         return None, None
     safe = np.maximum(el, 0)
@@ -275,7 +276,7 @@ def _unbent_fabric(mesh, moving, exclude=None):
     # earlier bends as units: one touching free fabric is released with it, unless it
     # crosses the line itself
     released = free.copy()
-    bend_el = touching & (kind == KIND_BEND)
+    bend_el = touching & is_bend(kind)
     held_el = bend_el.copy()
     if bend_el.any():
         labels = _components(el[bend_el], n)
@@ -435,7 +436,7 @@ def _unfree(mesh, free, held, seeds):
     wrong_label = np.zeros(mesh.n_nodes, dtype=bool)
     wrong_label[labels[sub[touched, 0]]] = True
     wrong = free & wrong_label[labels]
-    connector = (mesh.kind == KIND_RIM) | (mesh.kind == KIND_BEND)
+    connector = (mesh.kind == KIND_RIM) | is_bend(mesh.kind)
     on_connector = np.zeros(mesh.n_nodes, dtype=bool)
     ce = el[connector]
     on_connector[ce[ce >= 0]] = True
@@ -856,8 +857,11 @@ def _fold_with(mesh, spec, connector_pull, roll, h, keep_area=True, unbent=True,
                     | np.where(valid, on_b_flat[safe], True).all(axis=1))
         was = kind[on_path]
         kind[on_path] = np.where(flat_now[on_path],
-                                 np.where(was == KIND_BEND, KIND_FLAT, was),
-                                 np.where(was == KIND_RIM, KIND_RIM, KIND_BEND))
+                                 np.where(is_bend(was), KIND_FLAT, was),
+                                 np.where(was == KIND_RIM, KIND_RIM,
+                                          np.where((was == KIND_TRANSIENT)
+                                                   | (was == KIND_TRANSIENT_BEND),
+                                                   KIND_TRANSIENT_BEND, KIND_BEND)))
     # whatever the bookkeeping, moved panel fabric that no longer lies level is in a bend
     # (a node taken onto a bend line by the cut's snapping tilts its element a little)
     tilted = el_moving & (element_max(positions[:, 2], el) - element_min(positions[:, 2], el) > tol)
@@ -870,6 +874,11 @@ def _fold_with(mesh, spec, connector_pull, roll, h, keep_area=True, unbent=True,
         ref = element_side_lengths(cut.reference, el[flat_moved])
         strained = (np.abs(now - ref) > FLAT_STRAIN * np.maximum(ref, 1e-300)).any(axis=1)
         kind[flat_moved[strained]] = KIND_TRANSIENT
+    # where the new bend crosses an earlier bend, or bends a transient patch, that fabric
+    # cannot take the isometric rate: the paper's transient patch, in the bend (the rim
+    # strip stays rim)
+    crossed = in_bend_el & (is_bend(cut.kind) | (cut.kind == KIND_TRANSIENT))
+    kind[crossed & is_bend(kind)] = KIND_TRANSIENT_BEND
     elements, part, kind = cut.elements, cut.part, kind
     if joined:
         elements, part, kind = _split_warped(positions, elements, part, kind,

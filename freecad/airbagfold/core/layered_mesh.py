@@ -18,11 +18,30 @@ PART_RIM = 3
 PART_NAMES = {PART_BOTTOM: "bottom panel", PART_TOP: "top panel", PART_RIM: "rim"}
 
 # Kinds: flat-layer element or a connector (rim seam, bend of a fold, transient patch).
+# A transient patch lies flat (moved fabric strained in its plane to carry the stagger
+# between layers) or in a bend (where a fold's bend crosses a connector, the paper's
+# transient patch: the bend fabric cannot take its isometric rate there); a transient bend
+# joins layers like any bend, so the folding and coarsening treat it as one (is_bend).
 KIND_FLAT = 0
 KIND_RIM = 1
 KIND_BEND = 2
 KIND_TRANSIENT = 3
-KIND_NAMES = {KIND_FLAT: "flat", KIND_RIM: "rim", KIND_BEND: "bend", KIND_TRANSIENT: "transient"}
+KIND_TRANSIENT_BEND = 4
+KIND_NAMES = {KIND_FLAT: "flat", KIND_RIM: "rim", KIND_BEND: "bend", KIND_TRANSIENT: "transient",
+              KIND_TRANSIENT_BEND: "transient bend"}
+
+
+def is_bend(kind):
+    """Elements of a bend, isometric or a transient patch (a mask over `kind`)."""
+    kind = np.asarray(kind)
+    return (kind == KIND_BEND) | (kind == KIND_TRANSIENT_BEND)
+
+
+def kind_family(kind):
+    """Kinds with a transient bend counted as bend: where meshing keeps kinds apart, a
+    transient bend is one surface with the bend it belongs to."""
+    kind = np.asarray(kind)
+    return np.where(kind == KIND_TRANSIENT_BEND, KIND_BEND, kind).astype(kind.dtype)
 
 FORMAT_VERSION = 1
 

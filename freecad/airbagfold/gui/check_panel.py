@@ -29,6 +29,7 @@ def table_rows(report):
         ("Edge strain, rim (max)", pct(strain["rim"]["max_percent"])),
         ("Edge strain, bends (max)", pct(strain["bend"]["max_percent"])),
         ("Edge strain, transient patches (max)", pct(strain["transient"]["max_percent"])),
+        ("Edge strain, transient bends (max)", pct(strain["transient bend"]["max_percent"])),
         ("Self-intersections", str(report["self_intersections"])),
         ("Least clearance", "-" if report["clearance_mm"] is None
          else f"{report['clearance_mm']:.4g} mm"),

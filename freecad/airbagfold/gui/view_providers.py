@@ -8,7 +8,7 @@ import FreeCADGui
 from PySide import QtCore
 
 from .. import icon_path
-from ..core.layered_mesh import KIND_BEND, KIND_TRANSIENT
+from ..core.layered_mesh import KIND_BEND, KIND_TRANSIENT, KIND_TRANSIENT_BEND
 from ..features.base import LayeredMeshStore, Stateless
 from ..render import BEND_TINT, PART_COLOURS, TRANSIENT_TINT
 
@@ -173,7 +173,7 @@ def element_colours(mesh):
     for eid, (k, p) in enumerate(zip(kind, part), start=1):
         if k == KIND_BEND:
             colours[eid] = BEND_TINT
-        elif k == KIND_TRANSIENT:
+        elif k == KIND_TRANSIENT or k == KIND_TRANSIENT_BEND:
             colours[eid] = TRANSIENT_TINT
         else:
             colours[eid] = PART_COLOURS.get(p, MESH_COLOUR)
