@@ -7,7 +7,7 @@ from freecad.airbagfold.core.bag_assembly import assemble_bag
 from freecad.airbagfold.core.facet_remesh import planar_facets, remesh_facets
 from freecad.airbagfold.core.fold import FoldSpec, fold
 from freecad.airbagfold.core.intersect import self_intersections
-from freecad.airbagfold.core.layered_mesh import KIND_RIM
+from freecad.airbagfold.core.layered_mesh import KIND_RIM, kind_family
 from freecad.airbagfold.core.quality import characteristic_length
 from freecad.airbagfold.core.topology import edge_use_report, inconsistent_edge_count
 
@@ -30,6 +30,8 @@ def remeshed(oblique):
 
 
 def test_facets_are_planar_pieces_of_one_part_and_kind(oblique):
+    """Facets are planar, of one part and one kind (a transient bend counted with its
+    bend), and the rim is in none."""
     facet = planar_facets(oblique)
     assert (facet[oblique.kind == KIND_RIM] < 0).all()
     ids = np.unique(facet[facet >= 0])
@@ -37,7 +39,7 @@ def test_facets_are_planar_pieces_of_one_part_and_kind(oblique):
     for f in ids:
         rows = facet == f
         assert len(np.unique(oblique.part[rows])) == 1
-        assert len(np.unique(oblique.kind[rows])) == 1
+        assert len(np.unique(kind_family(oblique.kind[rows]))) == 1
         x = oblique.positions[np.unique(oblique.elements[rows][oblique.elements[rows] >= 0])]
         centred = x - x.mean(axis=0)
         assert np.linalg.svd(centred, compute_uv=False)[-1] / np.sqrt(len(x)) < 1e-6

@@ -8,7 +8,7 @@ from hypothesis import given, settings, strategies as st
 from freecad.airbagfold.core import geometry, topology
 from freecad.airbagfold.core.bag_assembly import assemble_bag
 from freecad.airbagfold.core.errors import AirbagFoldError
-from freecad.airbagfold.core.fold import FoldSpec, fold
+from freecad.airbagfold.core.fold import FLAT_STRAIN, FoldSpec, fold
 from freecad.airbagfold.core.layered_mesh import (KIND_BEND, KIND_TRANSIENT_BEND, PART_RIM,
                                                   is_bend)
 from freecad.airbagfold.core.report import edge_strain, layer_count
@@ -21,6 +21,12 @@ GAP = 0.4
 def bag():
     pos, el = two_panels(30, 20, 300.0, 200.0, GAP)
     return assemble_bag(pos, el, gap=GAP, size=10.0)
+
+
+def element_centres(points, elements):
+    valid = elements >= 0
+    return (points[np.maximum(elements, 0)] * valid[..., None]).sum(axis=1) / \
+        valid.sum(axis=1)[:, None]
 
 
 def area(mesh, which="positions"):
@@ -96,32 +102,39 @@ def test_bend_is_chord_isometric_and_flats_rigid(bag):
     assert np.abs(l / r - 1).max() < 0.01
 
 
-def test_a_bend_crossing_an_earlier_bend_makes_it_a_transient_bend(bag):
-    """The paper's transient patch: where a fold's bend crosses an earlier bend (or bends
-    the transient patch that bend left), that fabric cannot take the isometric rate and is
-    a transient bend; the rest of the earlier bend, and the new bend's own rows, stay bend.
-    A first fold has none."""
+def test_bends_are_isometric_but_for_transient_bends_where_they_cross_joints(bag):
+    """The paper's transient patch, in the bend: near a joint the bend crosses (the rim
+    strip; an earlier bend), the bend's rate goes over to the joint's and its fabric is a
+    transient bend; everywhere else the bend takes its isometric rate exactly, and its
+    edges keep their length.  An earlier bend (or transient patch) the new bend takes in
+    is a transient bend too."""
     first = fold(bag, FoldSpec((60.0, 0.0), (0.0, 1.0), 4.0, "right", "clockwise"))
-    assert not (first.kind == KIND_TRANSIENT_BEND).any()
-    u_el = first.elements[first.kind == KIND_BEND]
+    reach = 40.0                               # mm from the rim
+    centre = element_centres(first.reference, first.elements)
+    patch = first.kind == KIND_TRANSIENT_BEND
+    assert patch.any() and (np.abs(centre[patch, 1]) > 100.0 - reach).all()
+    middle = is_bend(first.kind) & (np.abs(centre[:, 1]) < 100.0 - reach)
+    assert middle.any() and (first.kind[middle] == KIND_BEND).all()
+    strain = edge_strain(first)
+    assert strain["bend"]["max_percent"] < 1e-7 and strain["flat"]["max_percent"] < 1e-7
+    u_el = first.elements[is_bend(first.kind)]
     second = fold(first, FoldSpec((0.0, 40.0), (1.0, 0.0), 4.0, "left", "anticlockwise"))
     assert_valid(second, first)
-    patch = second.kind == KIND_TRANSIENT_BEND
-    assert patch.any() and (second.kind == KIND_BEND).any()
-    # every transient bend is fabric the first fold moved (reference x beyond its line)
-    # inside the second bend (reference y beyond 40 mm, within the half turn the stack's
-    # top takes there), and the first fold's U is among it
-    centre = np.array([second.reference[e[e >= 0]].mean(axis=0)
-                       for e in second.elements[patch]])
-    bend_reach = np.pi * (2.0 + 4.0 + 3 * GAP) + 1.0
-    assert (centre[:, 0] > 60.0 - 1e-6).all()
-    assert (centre[:, 1] > 40.0 - 1e-6).all() and (centre[:, 1] < 40.0 + bend_reach).all()
-    assert (centre[:, 0] < 60.0 + np.pi * (2.0 + GAP)).any()
-    # the U outside the second bend keeps its kind, and the report gives the patch apart
+    # where the second bend takes in the first fold's U: transient bends (within the
+    # fabric the inner U and the innermost layer of the second bend take)
+    centre = element_centres(second.reference, second.elements)
+    inner = 0.97 * np.pi * 2.0
+    crossing = (centre[:, 0] > 60.0) & (centre[:, 0] < 60.0 + inner) & \
+        (centre[:, 1] > 40.0) & (centre[:, 1] < 40.0 + inner) & (second.part != PART_RIM)
+    assert crossing.any() and (second.kind[crossing] == KIND_TRANSIENT_BEND).all()
+    # the U away from the second bend and from the rim keeps its kind
     u_nodes = np.unique(u_el[u_el >= 0])
     away = np.isin(second.elements, u_nodes).all(axis=1) & (second.part != PART_RIM) & \
-        (second.reference[np.maximum(second.elements, 0), 1].min(axis=1) < 0.0)
+        (centre[:, 1] < 0.0) & (centre[:, 1] > -100.0 + reach)
     assert away.any() and (second.kind[away] == KIND_BEND).all()
+    # (but where the cut took a node onto the bend's last line: a few such edges)
+    assert edge_strain(second)["bend"]["p99_percent"] < 1e-7
+    assert edge_strain(second)["bend"]["max_percent"] < 2.0
     assert edge_strain(second)["transient bend"]["edges"] > 0
 
 
@@ -292,25 +305,28 @@ def test_roll_lands_each_package_the_width_beside_the_line(sense):
         mesh = fold(mesh, FoldSpec((x, 0.0), (0.0, 1.0), 4.0, "right", sense))
     assert_valid(mesh, flat)
     assert abs(area(mesh) / area(flat) - 1) < 2e-4
-    assert edge_strain(mesh)["flat"]["max_percent"] < 1e-6
+    # flat edges keep their length (fabric on a rolled U's flats to FLAT_STRAIN, 1e-6)
+    assert edge_strain(mesh)["flat"]["max_percent"] < 100 * FLAT_STRAIN
     height = np.ptp(mesh.positions[:, 2])
     assert height <= len(lines) * (4.0 + GAP) + GAP + 1e-6
     assert mesh.positions[:, 0].max() < -120.0        # rolled up to the last line
 
 
 def test_roll_too_close_to_the_package_is_refused_with_the_distance_it_needs():
-    """The third line 5 mm from the package the second fold made: the package turns
-    rigidly and the bend would take 26 mm of fabric under it; the refusal says how far to
-    move the line, and a line that far away folds."""
+    """The third line (width 1 mm) 5 mm from the package the second fold made: the package
+    turns rigidly and the bend would take 21.7 mm of fabric under it, which stretches
+    instead (or penetrates); the refusal says how far to move the line, and a line that
+    far away folds."""
     pos, el = two_panels(60, 20, 600.0, 200.0, GAP)
     mesh = assemble_bag(pos, el, gap=GAP, size=10.0)
     for x in (250.0, 201.7):
         mesh = fold(mesh, FoldSpec((x, 0.0), (0.0, 1.0), 4.0, "right", "clockwise"))
-    with pytest.raises(AirbagFoldError, match=r"lies 5\.0 mm beyond it, inside the 26\.3 mm "
-                       r"the bend takes there.*move the line about 21\.3 mm") as refused:
-        fold(mesh, FoldSpec((159.5, 0.0), (0.0, 1.0), 4.0, "right", "clockwise"))
-    assert "penetrate" in str(refused.value)
-    fold(mesh, FoldSpec((159.5 - 21.3, 0.0), (0.0, 1.0), 4.0, "right", "clockwise"))
+    with pytest.raises(AirbagFoldError, match=r"lies 5\.0 mm beyond it, inside the 21\.7 mm "
+                       r"the bend takes there.*move the line about 16\.7 mm") as refused:
+        fold(mesh, FoldSpec((159.5, 0.0), (0.0, 1.0), 1.0, "right", "clockwise"))
+    assert re.search(r"penetrate|stretch the fabric by \d+ % \(more than 300 %\)",
+                     str(refused.value))
+    fold(mesh, FoldSpec((159.5 - 16.7, 0.0), (0.0, 1.0), 1.0, "right", "clockwise"))
 
 
 @settings(max_examples=8, deadline=None, database=None, derandomize=True)

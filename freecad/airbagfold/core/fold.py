@@ -19,8 +19,12 @@ flats end staggered. Where two layers are joined on the moving side (rim strip, 
 earlier folds), the joining connector must be carried without strain: its nodes all take one
 common rho (the mean of theirs), so the connector maps rigidly (homothetically) through the
 bend. rho elsewhere is the smoothest field between those values and the isometric values
-near the fold line (a sparse Laplace solve), which spreads the stagger as small in-plane
-shear over the panels (transient patches) instead of tearing one row of connector elements.
+in the bend (a sparse Laplace solve), which spreads the stagger as small in-plane shear
+over the panels (transient patches) instead of tearing one row of connector elements.  The
+bend itself takes its isometric rate exactly wherever that field leaves it within
+PATCH_DEVIATION of it (a second solve with those values fixed); nearer the connectors it
+holds its rate goes over to theirs, and that fabric (like an earlier bend the new one
+takes in) is the paper's transient patch in the bend, KIND_TRANSIENT_BEND.
 Only fabric that crosses the line has to bend.  A layer wholly on the moving side (in a
 Z-fold, every layer but the one crossing; it is joined to the rest only by earlier U-bends
 or by its free edge) is left out of the pulls toward isometry, so it takes the rate of the
@@ -93,6 +97,8 @@ BEND_SLOPE = 0.05               # a bend piece this steep (R change per length) 
 OBLIQUE_FRACTION = 0.5          # ... ties its node pairs that climb this share as steeply
 WARP_LIMIT = 0.01               # a bent quad whose corners leave its plane by this share splits
 NESTED_REACH = 0.5              # bend nodes closer than this (element sizes) share a rate
+PATCH_DEVIATION = 0.01          # a bend whose rate is off its isometric value less than this
+                                # share takes that value (beyond: the bend's transient patch)
 ACROSS, NESTED = 1, 2           # earlier bends joined: across the line; and nested ones too
 AREA_TOLERANCE = 2e-5           # total area change left uncorrected (a tenth of 0.02 %)
 RELAX_STRAIN = 0.05             # fabric strained more than this is relaxed ...
@@ -105,6 +111,7 @@ KEPT_SHARE_PULLS = (0.1, 0.3, 1.0, 10.0, 100.0)
 KEPT_SHARE_STEPS = 6
 AREA_KEPT = 5e-5                # relative area change counted as kept
 MAX_AREA_CHANGE = 0.01          # a fold that cannot keep the area closer than this is refused
+MAX_STRETCH = 3.0               # ... or that stretches fabric (not the rim) more than this
 
 
 @dataclass
@@ -358,7 +365,25 @@ def solve_rho(mesh, radius_eff, moving, bend_zone, connector_pull=1e2, exclude=N
         conn_nodes = held
     pull = np.where(conn_nodes[moving], connector_pull, pull)
     diag = pull + np.bincount(ia, weight, m) + np.bincount(ib, weight, m)
-    rho[moving] = spsolve(_coupled(diag, ia, ib, weight), pull * radius_eff[moving])
+    rhs = pull * radius_eff[moving]
+    values = spsolve(_coupled(diag, ia, ib, weight), rhs)
+    # the bend, wherever this leaves it within PATCH_DEVIATION of its isometric rate,
+    # takes that rate exactly and the fabric around takes up the difference: the bend's
+    # own rows keep their length, the rest (near the joints it crosses) is its transient
+    # patch.  Kept only if no rate moves by more than that share: where the rest of the
+    # field hangs on those values (a package on them, say) fixing them moves it instead.
+    iso = radius_eff[moving]
+    exact = (bend_zone & ~conn_nodes)[moving] & \
+        (np.abs(values - iso) <= PATCH_DEVIATION * np.abs(iso))
+    if exact.any():
+        snapped = iso.copy()
+        if not exact.all():
+            matrix = _coupled(diag, ia, ib, weight).tocsr()[~exact]
+            snapped[~exact] = spsolve(matrix[:, ~exact].tocsc(),
+                                      rhs[~exact] - matrix[:, exact] @ iso[exact])
+        if np.all(np.abs(snapped - values) <= PATCH_DEVIATION * np.abs(values)):
+            values = snapped
+    rho[moving] = values
     if joined:
         _extend_rho(rho, radius_eff, moving, *ring_edges,
                     _node_areas(mesh.positions, elements, n, area))
@@ -573,6 +598,16 @@ def _fold_at(mesh, spec, check_penetration, _last_resort, base):
         if relaxed and not any(change <= AREA_KEPT for _, change in good):
             good += _kept_share(mesh, replace(spec, relax=True), h, check_penetration,
                                 base)[0]
+    if good and check_penetration:
+        # a result that stretches the fabric several times over is no fold (a package on
+        # the moving side inside the fabric the bend takes, which cannot bend with it)
+        stretch = [_stretch(out) for out, _ in good]
+        if min(stretch) > MAX_STRETCH:
+            raise AirbagFoldError(
+                f"the fold would stretch the fabric by {100 * min(stretch):.0f} % (more than "
+                f"{100 * MAX_STRETCH:g} %); "
+                + (_package_hint(mesh, spec) or "try a larger width or another fold line"))
+        good = [g for g, e in zip(good, stretch) if e <= MAX_STRETCH]
     if good:
         out = good[0][0] if len(good) == 1 else _best(good)   # rolling or holding bends
         change = _signed_area_change(out)
@@ -591,6 +626,17 @@ def _fold_at(mesh, spec, check_penetration, _last_resort, base):
         f"the fold would make the fabric penetrate itself ({len(pairs)} element pairs "
         f"intersect, the first near ({where[0]:.1f}, {where[1]:.1f}, {where[2]:.1f}) mm); "
         + (_package_hint(mesh, spec) or "try a larger width or another fold line"))
+
+
+def _stretch(mesh):
+    """The largest side strain of the panel fabric that lies flat or in a bend of its own
+    (flat, transient, bend elements; the rim strip and transient bends left out)."""
+    el = mesh.elements[(mesh.kind == KIND_FLAT) | (mesh.kind == KIND_TRANSIENT)
+                       | (mesh.kind == KIND_BEND)]
+    if not len(el):
+        return 0.0
+    now, ref = element_side_lengths(mesh.positions, el), element_side_lengths(mesh.reference, el)
+    return float((np.abs(now - ref) / np.maximum(ref, 1e-300)).max())
 
 
 def _package_hint(mesh, spec):
@@ -874,10 +920,11 @@ def _fold_with(mesh, spec, connector_pull, roll, h, keep_area=True, unbent=True,
         ref = element_side_lengths(cut.reference, el[flat_moved])
         strained = (np.abs(now - ref) > FLAT_STRAIN * np.maximum(ref, 1e-300)).any(axis=1)
         kind[flat_moved[strained]] = KIND_TRANSIENT
-    # where the new bend crosses an earlier bend, or bends a transient patch, that fabric
-    # cannot take the isometric rate: the paper's transient patch, in the bend (the rim
-    # strip stays rim)
-    crossed = in_bend_el & (is_bend(cut.kind) | (cut.kind == KIND_TRANSIENT))
+    # bend fabric off its isometric rate (within reach of a joint the bend crosses: the rim
+    # strip, an earlier bend), and an earlier bend or transient patch the new bend takes
+    # in, is the paper's transient patch, in the bend (the rim strip stays rim)
+    crossed = (el_moving & (el_dev > TRANSIENT_TOLERANCE)) | \
+        (in_bend_el & (is_bend(cut.kind) | (cut.kind == KIND_TRANSIENT)))
     kind[crossed & is_bend(kind)] = KIND_TRANSIENT_BEND
     elements, part, kind = cut.elements, cut.part, kind
     if joined:

@@ -14,7 +14,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 
-from .layered_mesh import KIND_BEND
+from .layered_mesh import is_bend
 
 PARALLEL_POINTS = 0.25        # at most this share of a parallel U's nodes are distinct (t, z)
 
@@ -87,7 +87,7 @@ def find_rolling_bends(mesh, t, v, flat_from, tolerance):
     z = x[:, 2]
     safe = np.maximum(el, 0)
     valid = el >= 0
-    candidate = (kind == KIND_BEND) & np.where(valid, t[safe] > flat_from, True).all(axis=1)
+    candidate = is_bend(kind) & np.where(valid, t[safe] > flat_from, True).all(axis=1)
     if not candidate.any():
         return []
     idx = np.flatnonzero(candidate)
