@@ -65,7 +65,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
-from scipy.sparse.linalg import splu, spsolve
+from scipy.sparse.linalg import splu
 from scipy.spatial import cKDTree
 
 from .cut import cut_region
@@ -318,6 +318,14 @@ def _coupled(diag, ia, ib, weight):
                            np.concatenate([np.arange(m), ib, ia]))), shape=(m, m)).tocsc()
 
 
+def _spd_factor(matrix):
+    """LU factors of a symmetric, diagonally dominant matrix (the rate field's couplings):
+    SuperLU in symmetric mode, minimum degree ordering on A + A^T and no pivoting, a quarter
+    faster here than its default (that ordering without symmetric mode is very slow)."""
+    return splu(matrix.tocsc(), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
+                options={"SymmetricMode": True})
+
+
 def solve_rho(mesh, radius_eff, moving, bend_zone, connector_pull=1e2, exclude=None,
               along_t=None, free=None, held=None, joined=False):
     """The rate field rho (mm) on every node (see the module doc).
@@ -366,7 +374,7 @@ def solve_rho(mesh, radius_eff, moving, bend_zone, connector_pull=1e2, exclude=N
     pull = np.where(conn_nodes[moving], connector_pull, pull)
     diag = pull + np.bincount(ia, weight, m) + np.bincount(ib, weight, m)
     rhs = pull * radius_eff[moving]
-    values = spsolve(_coupled(diag, ia, ib, weight), rhs)
+    values = _spd_factor(_coupled(diag, ia, ib, weight)).solve(rhs)
     # the bend, wherever this leaves it within PATCH_DEVIATION of its isometric rate,
     # takes that rate exactly and the fabric around takes up the difference: the bend's
     # own rows keep their length, the rest (near the joints it crosses) is its transient
@@ -379,8 +387,8 @@ def solve_rho(mesh, radius_eff, moving, bend_zone, connector_pull=1e2, exclude=N
         snapped = iso.copy()
         if not exact.all():
             matrix = _coupled(diag, ia, ib, weight).tocsr()[~exact]
-            snapped[~exact] = spsolve(matrix[:, ~exact].tocsc(),
-                                      rhs[~exact] - matrix[:, exact] @ iso[exact])
+            snapped[~exact] = _spd_factor(matrix[:, ~exact]).solve(
+                rhs[~exact] - matrix[:, exact] @ iso[exact])
         if np.all(np.abs(snapped - values) <= PATCH_DEVIATION * np.abs(values)):
             values = snapped
     rho[moving] = values
@@ -415,7 +423,7 @@ def _extend_rho(rho, radius_eff, moving, a, b, weight, node_area):
     rhs += np.bincount(ia[fa], weight[fa] * rho[b[fa]], m) \
         + np.bincount(ib[fb], weight[fb] * rho[a[fb]], m)
     both = (ia >= 0) & (ib >= 0)
-    rho[ring] = spsolve(_coupled(diag, ia[both], ib[both], weight[both]), rhs)
+    rho[ring] = _spd_factor(_coupled(diag, ia[both], ib[both], weight[both])).solve(rhs)
 
 
 def _solve_unbent(mesh, radius_eff, moving, bend_zone, connector_pull, exclude, t, free,
@@ -601,7 +609,7 @@ def _fold_at(mesh, spec, check_penetration, _last_resort, base):
     if good and check_penetration:
         # a result that stretches the fabric several times over is no fold (a package on
         # the moving side inside the fabric the bend takes, which cannot bend with it)
-        stretch = [_stretch(out) for out, _ in good]
+        stretch = [_stretch(out, mesh) for out, _ in good]
         if min(stretch) > MAX_STRETCH:
             raise AirbagFoldError(
                 f"the fold would stretch the fabric by {100 * min(stretch):.0f} % (more than "
@@ -628,11 +636,16 @@ def _fold_at(mesh, spec, check_penetration, _last_resort, base):
         + (_package_hint(mesh, spec) or "try a larger width or another fold line"))
 
 
-def _stretch(mesh):
-    """The largest side strain of the panel fabric that lies flat or in a bend of its own
-    (flat, transient, bend elements; the rim strip and transient bends left out)."""
-    el = mesh.elements[(mesh.kind == KIND_FLAT) | (mesh.kind == KIND_TRANSIENT)
-                       | (mesh.kind == KIND_BEND)]
+def _stretch(mesh, before):
+    """The largest side strain of the panel fabric the fold moved (`before`: the mesh it
+    folded) that lies flat or in a bend of its own (flat, transient, bend elements; the rim
+    strip and transient bends left out)."""
+    n = before.n_nodes
+    moved = np.ones(mesh.n_nodes, dtype=bool)          # the cut's new nodes are moved
+    moved[:n] = (mesh.positions[:n] != before.positions).any(axis=1)
+    el = mesh.elements[element_any(moved, mesh.elements)
+                       & ((mesh.kind == KIND_FLAT) | (mesh.kind == KIND_TRANSIENT)
+                          | (mesh.kind == KIND_BEND))]
     if not len(el):
         return 0.0
     now, ref = element_side_lengths(mesh.positions, el), element_side_lengths(mesh.reference, el)
@@ -1142,7 +1155,7 @@ def _keep_area(cut, positions, x, t, rho, phase, moving, rolled, s, nvec, radius
                                                                      weight[ib >= 0], m)
     diag += 1e-9 * (1.0 + diag.max(initial=0.0))
     both = (ia >= 0) & (ib >= 0)
-    factor = splu(_coupled(diag, ia[both], ib[both], weight[both]))
+    factor = _spd_factor(_coupled(diag, ia[both], ib[both], weight[both]))
     first = defect
     total = np.zeros(m)
     corrected, new_rho = positions.copy(), rho.copy()
