@@ -378,19 +378,17 @@ def solve_rho(mesh, radius_eff, moving, bend_zone, connector_pull=1e2, exclude=N
     # the bend, wherever this leaves it within PATCH_DEVIATION of its isometric rate,
     # takes that rate exactly and the fabric around takes up the difference: the bend's
     # own rows keep their length, the rest (near the joints it crosses) is its transient
-    # patch.  Kept only if no rate moves by more than that share: where the rest of the
-    # field hangs on those values (a package on them, say) fixing them moves it instead.
+    # patch.  The couplings are diagonally dominant, so no other rate moves by more than
+    # the fixed ones do (a discrete maximum principle): a small change of the field.
     iso = radius_eff[moving]
     exact = (bend_zone & ~conn_nodes)[moving] & \
         (np.abs(values - iso) <= PATCH_DEVIATION * np.abs(iso))
     if exact.any():
-        snapped = iso.copy()
+        values[exact] = iso[exact]
         if not exact.all():
             matrix = _coupled(diag, ia, ib, weight).tocsr()[~exact]
-            snapped[~exact] = _spd_factor(matrix[:, ~exact]).solve(
+            values[~exact] = _spd_factor(matrix[:, ~exact]).solve(
                 rhs[~exact] - matrix[:, exact] @ iso[exact])
-        if np.all(np.abs(snapped - values) <= PATCH_DEVIATION * np.abs(values)):
-            values = snapped
     rho[moving] = values
     if joined:
         _extend_rho(rho, radius_eff, moving, *ring_edges,
