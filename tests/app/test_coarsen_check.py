@@ -139,6 +139,14 @@ def test_coarsen_and_check_features(chain, doc):
         300.0 / (9e-10 * 0.91)), rel=1e-12)
     assert "ReadOnly" in check.getEditorMode("MinTimeStep")
     assert api.check_report(check)["elements"] == check.ElementCount
+    # the worst strain of each group of edges, as in the report (-1: no such edge)
+    strain = api.check_report(check)["edge_strain"]
+    for prop, group in (("StrainPanels", "flat"), ("StrainRim", "rim"), ("StrainBends", "bend"),
+                        ("StrainTransient", "transient"),
+                        ("StrainTransientBends", "transient bend")):
+        value = strain[group]["max_percent"]
+        assert getattr(check, prop) == pytest.approx(-1 if value is None else value)
+        assert "ReadOnly" in check.getEditorMode(prop)
     # the re-mesh through Gmsh is on by default and can be switched off: merges alone
     assert coarse.Remesh is True
     remeshed = coarse.ElementCount
