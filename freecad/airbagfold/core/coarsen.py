@@ -27,7 +27,9 @@ A merge is accepted only if its new elements
   merge that raises a sliver star's least length by a quarter may trade aspect ratio (up
   to BEND_ASPECT) and scaled Jacobian (down to RESCUE_JACOBIAN) for it;
 - keep feature lines: a node where elements of different part or kind meet (the rim seam,
-  bend and transient-patch borders) only slides along its line to a node on the same line.
+  the borders of bends; a transient patch counts with the fabric it lies in,
+  layered_mesh.kind_family) only slides along its line to a node on the same line.
+A flat element left strained (its star spanned a transient patch) becomes one.
 
 Merges are worked in passes of independent sets (stars that share no node), chosen by
 priority (shortest reference edge first) and vectorised over all candidates; the edges of
@@ -55,9 +57,11 @@ import numpy as np
 
 from .errors import AirbagFoldError
 from .facet_remesh import remesh_facets
+from .fold import FLAT_STRAIN
 from .geometry import element_areas, element_normals, element_side_lengths
 from .intersect import closest_points_on_triangles, self_intersections
-from .layered_mesh import KIND_RIM, LayeredMesh, is_bend, kind_family
+from .layered_mesh import (KIND_FLAT, KIND_RIM, KIND_TRANSIENT, LayeredMesh, is_bend,
+                           kind_family)
 from .quality import aspect_ratio, characteristic_length, scaled_jacobian, warpage_deg
 from .relocate import SourceMap, relocate
 from .strip_collapse import ring_merges, strip_rings
@@ -618,6 +622,19 @@ def _merge_passes(pos, ref, el, part, kind, spec, frozen, dirty, settle):
     return el, part, kind, passes, dirty
 
 
+def _strained_flats_transient(pos, ref, el, kind):
+    """Kinds with every flat element that is strained (a merge or a facet's re-mesh
+    spanning a transient patch and the flat fabric beside it) made a transient patch."""
+    flat = np.flatnonzero(kind == KIND_FLAT)
+    if not len(flat):
+        return kind
+    now, was = element_side_lengths(pos, el[flat]), element_side_lengths(ref, el[flat])
+    strained = (np.abs(now - was) > FLAT_STRAIN * np.maximum(was, 1e-300)).any(axis=1)
+    kind = kind.copy()
+    kind[flat[strained]] = KIND_TRANSIENT
+    return kind
+
+
 def _compact(pos, ref, el):
     used = np.zeros(len(pos), dtype=bool)
     used[el[el >= 0]] = True
@@ -674,6 +691,7 @@ def coarsen(mesh, spec, check_penetration=True, gmsh="gmsh"):
             ring = now[_nodes4(el)].any(axis=1)
             dirty[_nodes4(el[ring]).ravel()] = True
         el, part, kind = _join_triangles(pos, ref, el, part, kind, spec.tolerance)
+        kind = _strained_flats_transient(pos, ref, el, kind)
         pos, ref, el, nodes = _compact(pos, ref, el)
         out = LayeredMesh(pos, ref, el, part, kind)
         if not check_penetration:

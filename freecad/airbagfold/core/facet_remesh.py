@@ -1,11 +1,11 @@
 """Re-mesh of a folded bag's planar facets in reference space, through Gmsh.
 
 A fold moves flat fabric rigidly and bends it along chords, so its result is a set of
-planar facets (connected elements of one part and kind in one plane, a transient bend
-counted with its bend: flat layers, chord rows of bends, in-plane transient patches)
-joined along straight creases.  Each facet is
-a polygon in the reference (unfolded) plane of its panel, mapped into 3D piecewise
-affinely by the input elements.  Meshing every facet anew in the reference plane, with
+planar facets (connected elements of one part and kind in one plane, a transient patch
+counted with the fabric it lies in: flat layers, chord rows of bends, in-plane patches)
+joined along straight creases.  Each facet is a polygon in the reference (unfolded) plane
+of its panel, mapped into 3D piecewise affinely by the input elements.  Meshing every
+facet anew in the reference plane, with
 its boundary chains as Gmsh curves shared by the facets on either side, and placing each
 new node at the input's image of its reference point, gives a mesh of the input's
 surface: the same creases, area and clearance, and every node's reference exact.  (A
@@ -536,7 +536,7 @@ def _remesh_pass(mesh, facet, size, gmsh, free=(), cache=None):
     meshes by script): (mesh, facets whose new mesh is wrong, info)."""
     el = mesh.elements
     n_facets = int(facet.max() + 1)
-    # a facet of bend and transient bend (strained) elements is re-meshed as the latter
+    # a facet holding a transient patch (strained) is re-meshed as one
     facet_kind = np.zeros(n_facets, dtype=np.int8)
     np.maximum.at(facet_kind, facet[facet >= 0], mesh.kind[facet >= 0])
     kept = facet < 0

@@ -374,7 +374,8 @@ def solve_rho(mesh, radius_eff, moving, bend_zone, connector_pull=1e2, exclude=N
     pull = np.where(conn_nodes[moving], connector_pull, pull)
     diag = pull + np.bincount(ia, weight, m) + np.bincount(ib, weight, m)
     rhs = pull * radius_eff[moving]
-    values = _spd_factor(_coupled(diag, ia, ib, weight)).solve(rhs)
+    matrix = _coupled(diag, ia, ib, weight)
+    values = _spd_factor(matrix).solve(rhs)
     # the bend, wherever this leaves it within PATCH_DEVIATION of its isometric rate,
     # takes that rate exactly and the fabric around takes up the difference: the bend's
     # own rows keep their length, the rest (near the joints it crosses) is its transient
@@ -386,9 +387,9 @@ def solve_rho(mesh, radius_eff, moving, bend_zone, connector_pull=1e2, exclude=N
     if exact.any():
         values[exact] = iso[exact]
         if not exact.all():
-            matrix = _coupled(diag, ia, ib, weight).tocsr()[~exact]
-            values[~exact] = _spd_factor(matrix[:, ~exact]).solve(
-                rhs[~exact] - matrix[:, exact] @ iso[exact])
+            rows = matrix.tocsr()[~exact]
+            values[~exact] = _spd_factor(rows[:, ~exact]).solve(
+                rhs[~exact] - rows[:, exact] @ iso[exact])
     rho[moving] = values
     if joined:
         _extend_rho(rho, radius_eff, moving, *ring_edges,

@@ -38,10 +38,11 @@ def is_bend(kind):
 
 
 def kind_family(kind):
-    """Kinds with a transient bend counted as bend: where meshing keeps kinds apart, a
-    transient bend is one surface with the bend it belongs to."""
+    """Kinds with a transient patch counted as the fabric it lies in (flat, or bend): where
+    meshing keeps kinds apart, a patch is one surface with the fabric around it."""
     kind = np.asarray(kind)
-    return np.where(kind == KIND_TRANSIENT_BEND, KIND_BEND, kind).astype(kind.dtype)
+    family = np.where(kind == KIND_TRANSIENT_BEND, KIND_BEND, kind)
+    return np.where(family == KIND_TRANSIENT, KIND_FLAT, family).astype(kind.dtype)
 
 FORMAT_VERSION = 1
 

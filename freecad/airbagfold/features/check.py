@@ -30,8 +30,8 @@ RESULTS = (
      "Largest edge strain of transient-patch edges, percent",
      lambda f: f["edge_strain"]["transient"]["max_percent"]),
     ("StrainTransientBends", "App::PropertyFloat",
-     "Largest edge strain of transient bend edges (bend fabric where a bend crosses an "
-     "earlier one), percent; -1: none",
+     "Largest edge strain of transient bend edges (bend fabric near a joint its bend "
+     "crosses, or an earlier bend a bend takes in), percent; -1: none",
      lambda f: f["edge_strain"]["transient bend"]["max_percent"]),
     ("SelfIntersections", "App::PropertyInteger", "Pairs of elements that intersect",
      lambda f: f["self_intersections"]),
