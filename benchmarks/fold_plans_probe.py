@@ -4,8 +4,9 @@ change and validity of what comes out.
 
 Run: tools/freecad-python benchmarks/fold_plans_probe.py [NAME ...]
 (names: substrings of the plan names printed; none: every plan). A result is valid when
-closed, consistently oriented and free of self-intersections; the bends' and transient
-patches' edge strain (99th percentile and maximum) says how well their shape is kept.
+closed, consistently oriented and free of self-intersections; the edge strain (99th
+percentile and maximum) of the bends, the transient patches and the transient bends says
+how well their shape is kept.
 The disc is meshed in a process of its own through FreeCAD (fold_benchmark.py's child),
 then everything is core.
 """
@@ -125,8 +126,8 @@ def main():
                   / geometry.element_areas(mesh.reference, mesh.elements).sum() - 1)
         strain = edge_strain(mesh)
         worst = ", ".join(f"{kind} p99 {strain[kind]['p99_percent'] or 0:.1f} % max "
-                          f"{strain[kind]['max_percent'] or 0:.0f} %"
-                          for kind in ("bend", "transient"))
+                          f"{strain[kind]['max_percent'] or 0:.1f} %"
+                          for kind in ("bend", "transient", "transient bend"))
         print(f"{name}: {outcome}; area change {100 * change:+.4f} %, "
               f"{'valid' if _closed_and_clean(mesh) else 'INVALID'}, "
               f"{layer_count(mesh)} layers, {mesh.n_elements} elements; edge strain {worst}; "
