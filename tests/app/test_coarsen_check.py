@@ -86,7 +86,7 @@ def test_coarse_element_count_target(coarse_run):
     assert report["steps"][-1]["elements"] <= 1.2 * report["steps"][0]["elements"]
 
 
-@pytest.mark.xfail(strict=True, reason="least panel characteristic length 0.087 mm against "
+@pytest.mark.xfail(strict=True, reason="least panel characteristic length 0.080 mm against "
                    "2 mm (measured): at width 4 mm the innermost bend's four chords are 1.53 "
                    "mm, below 2 mm by geometry; the re-mesh keeps the curved transient "
                    "elements where folds cross earlier bends, and bend rows that are not "
