@@ -58,7 +58,8 @@ import numpy as np
 from .errors import AirbagFoldError
 from .facet_remesh import remesh_facets
 from .fold import FLAT_STRAIN
-from .geometry import element_areas, element_normals, element_side_lengths
+from .geometry import (element_areas, element_normals, element_side_lengths,
+                       element_side_strains)
 from .intersect import closest_points_on_triangles, self_intersections
 from .layered_mesh import (KIND_FLAT, KIND_RIM, KIND_TRANSIENT, LayeredMesh, is_bend,
                            kind_family)
@@ -170,10 +171,8 @@ def _element_metrics(pos, ref, el):
     """Area error (A - A_ref), worst side strain, characteristic length, aspect ratio,
     warpage and unit normals (current and reference) of elements."""
     area, ref_area = element_areas(pos, el), element_areas(ref, el)
-    sides = element_side_lengths(pos, el)
     ref_sides = element_side_lengths(ref, el)
-    strain = np.abs(sides - ref_sides) / np.maximum(ref_sides, 1e-300)
-    strain[el[:, 3] < 0, 3] = 0.0
+    strain = element_side_strains(pos, ref, el)
     return {"err": area - ref_area, "ref_area": ref_area, "strain": strain.max(axis=1),
             "cl": characteristic_length(pos, el), "ar": aspect_ratio(pos, el),
             "warp": _warpage(pos, el), "n": element_normals(pos, el),
@@ -628,8 +627,7 @@ def _strained_flats_transient(pos, ref, el, kind):
     flat = np.flatnonzero(kind == KIND_FLAT)
     if not len(flat):
         return kind
-    now, was = element_side_lengths(pos, el[flat]), element_side_lengths(ref, el[flat])
-    strained = (np.abs(now - was) > FLAT_STRAIN * np.maximum(was, 1e-300)).any(axis=1)
+    strained = (element_side_strains(pos, ref, el[flat]) > FLAT_STRAIN).any(axis=1)
     kind = kind.copy()
     kind[flat[strained]] = KIND_TRANSIENT
     return kind

@@ -72,7 +72,7 @@ from .cut import cut_region
 from .relax import relax
 from .rolling import corner_vertices, find_rolling_bends, zone_nodes
 from .errors import AirbagFoldError
-from .geometry import area_gradient, element_areas, element_side_lengths
+from .geometry import area_gradient, element_areas, element_side_strains
 from .report import edge_strain
 from .layered_mesh import (KIND_BEND, KIND_FLAT, KIND_RIM, KIND_TRANSIENT, KIND_TRANSIENT_BEND,
                            LayeredMesh, is_bend)
@@ -647,8 +647,7 @@ def _stretch(mesh, before):
                           | (mesh.kind == KIND_BEND))]
     if not len(el):
         return 0.0
-    now, ref = element_side_lengths(mesh.positions, el), element_side_lengths(mesh.reference, el)
-    return float((np.abs(now - ref) / np.maximum(ref, 1e-300)).max())
+    return float(element_side_strains(mesh.positions, mesh.reference, el).max())
 
 
 def _package_hint(mesh, spec):
@@ -928,9 +927,8 @@ def _fold_with(mesh, spec, connector_pull, roll, h, keep_area=True, unbent=True,
     # and moved flat fabric that is strained at all is a transient patch
     flat_moved = np.flatnonzero((kind == KIND_FLAT) & el_moving)
     if len(flat_moved):
-        now = element_side_lengths(positions, el[flat_moved])
-        ref = element_side_lengths(cut.reference, el[flat_moved])
-        strained = (np.abs(now - ref) > FLAT_STRAIN * np.maximum(ref, 1e-300)).any(axis=1)
+        strained = (element_side_strains(positions, cut.reference, el[flat_moved])
+                    > FLAT_STRAIN).any(axis=1)
         kind[flat_moved[strained]] = KIND_TRANSIENT
     # bend fabric off its isometric rate (within reach of a joint the bend crosses: the rim
     # strip, an earlier bend), and an earlier bend or transient patch the new bend takes
@@ -1065,9 +1063,7 @@ def _relax_patches(cut, positions, x, t, v, z, radius, rho, phase, moving, rolle
     el = cut.elements
     safe = np.maximum(el, 0)
     valid = el >= 0
-    now = element_side_lengths(positions, el)
-    ref = element_side_lengths(cut.reference, el)
-    strained = (np.abs(now - ref) > RELAX_STRAIN * np.maximum(ref, 1e-300)).any(axis=1)
+    strained = (element_side_strains(positions, cut.reference, el) > RELAX_STRAIN).any(axis=1)
     mobile = moving & ~rolled
     free = np.zeros(cut.n_nodes, dtype=bool)
     free[el[strained][valid[strained]]] = True

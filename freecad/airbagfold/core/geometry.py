@@ -98,6 +98,13 @@ def element_side_lengths(positions, elements):
     return lengths
 
 
+def element_side_strains(positions, reference, elements):
+    """(m, 4) side strains |l - l_ref| / l_ref; a triangle's fourth entry is 0."""
+    now = element_side_lengths(positions, elements)
+    ref = element_side_lengths(reference, elements)
+    return np.abs(now - ref) / np.maximum(ref, 1e-300)
+
+
 def enclosed_volume(positions, elements):
     """Signed volume enclosed by a closed mesh; positive when normals point outwards."""
     p = positions
