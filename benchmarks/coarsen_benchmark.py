@@ -5,8 +5,10 @@ Run: tools/freecad-python benchmarks/coarsen_benchmark.py [--sizes 10 4.4] [--ro
 Meshes come from real Gmsh through FreeCAD (fold_benchmark.py's child process); each size
 is folded and coarsened in a process of its own. Prints the element counts (unfolded,
 folded, coarsened, and the coarsened count over the unfolded one: issue target 1.2 x), the
-least characteristic length of the non-rim elements (target a fifth of the mesh size), the
-area change, the coarsening time, and the coarsened elements and fabric area per kind.
+least characteristic length of the non-rim elements (target a fifth of the mesh size) and
+where the elements below that target lie (per kind: count, of them triangles, least
+length), the area change, the coarsening time, and the coarsened elements and fabric area
+per kind.
 --rows N folds with N chords per half turn and coarsens with BendRows N (default: both at
 their defaults); --no-remesh coarsens by merges alone (CoarsenSpec(remesh=False)).
 """
@@ -45,10 +47,15 @@ def coarsen_bag(path, size, rows=None, remesh=True):
     areas = element_areas(coarse.reference, coarse.elements)
     by_kind = {name: [int((coarse.kind == code).sum()), float(areas[coarse.kind == code].sum())]
                for code, name in KIND_NAMES.items()}
-    return {"by_kind": by_kind, "unfolded": flat.n_elements, "folded": folded.n_elements,
+    length = characteristic_length(coarse.positions, coarse.elements)
+    short = not_rim & (length < size / 5)
+    short_by_kind = {name: [int(mine.sum()), int((mine & coarse.is_triangle).sum()),
+                            float(length[mine].min())]
+                     for code, name in KIND_NAMES.items()
+                     for mine in [short & (coarse.kind == code)] if mine.any()}
+    return {"by_kind": by_kind, "short_by_kind": short_by_kind, "unfolded": flat.n_elements, "folded": folded.n_elements,
             "coarsened": coarse.n_elements, "seconds": seconds,
-            "least_length": float(characteristic_length(
-                coarse.positions, coarse.elements[not_rim]).min()),
+            "least_length": float(length[not_rim].min()),
             "area_change_percent": float(100 * (area - ref) / ref)}
 
 
@@ -77,7 +84,11 @@ def main():
                   f"{row['coarsened']} coarsened elements "
                   f"({row['coarsened'] / row['unfolded']:.2f} x unfolded) in "
                   f"{row['seconds']:.1f} s; least characteristic length "
-                  f"{row['least_length']:.3f} mm; area change "
+                  f"{row['least_length']:.3f} mm; below {size / 5:.2f} mm (elements, "
+                  f"triangles, least mm): "
+                  + (", ".join(f"{k} {n} {t} {low:.3f}" for k, (n, t, low)
+                               in row["short_by_kind"].items()) or "none")
+                  + "; area change "
                   f"{row['area_change_percent']:+.6f} %; by kind (elements, mm^2): "
                   + ", ".join(f"{k} {n} {a:.0f}" for k, (n, a) in row["by_kind"].items()),
                   flush=True)
