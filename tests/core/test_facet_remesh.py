@@ -91,3 +91,20 @@ def test_missing_gmsh_is_named(oblique):
     from freecad.airbagfold.core.errors import AirbagFoldError
     with pytest.raises(AirbagFoldError, match="cannot run Gmsh as '/nonexistent/gmsh'"):
         remesh_facets(oblique, 10.0, gmsh="/nonexistent/gmsh")
+
+
+def test_facets_meshed_one_script_each_join_into_one_surface(oblique, remeshed, monkeypatch):
+    """Facets meshed by Gmsh runs of their own (here one facet per script) share the new
+    points along the chains between them: the same closed surface, area and element count
+    as one script per panel."""
+    from freecad.airbagfold.core import facet_remesh
+    monkeypatch.setattr(facet_remesh, "SCRIPT_ELEMENTS", 1e-9)
+    out, info = remesh_facets(oblique, 10.0)
+    together, _ = remeshed
+    assert info["facets"] == remeshed[1]["facets"] > 5
+    assert edge_use_report(out.elements, out.n_nodes)["boundary_edges"] == 0
+    assert edge_use_report(out.elements, out.n_nodes)["nonmanifold_edges"] == 0
+    assert inconsistent_edge_count(out.elements, out.n_nodes) == 0
+    assert out.n_nodes == together.n_nodes and out.n_elements == together.n_elements
+    assert fan_area(out.positions, polygons(out)) == pytest.approx(
+        fan_area(together.positions, polygons(together)), rel=1e-9)

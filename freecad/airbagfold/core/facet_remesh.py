@@ -23,6 +23,7 @@ straight piece of a facet's boundary.
 import os
 import subprocess
 import tempfile
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 from scipy.sparse import coo_matrix
@@ -42,6 +43,9 @@ CHAIN_TOL = 0.02            # mm, a boundary chain is re-cut straight where it i
 STRIP_WIDTH = 0.5           # a facet narrower than this x size may be meshed as a strip
 STRIP_COS = np.cos(np.radians(30.0))   # a strip's sides run this close to its axis
 GMSH_ATTEMPTS = 3           # Debian's Gmsh 4.8.4 now and then exits without a mesh
+SCRIPT_ELEMENTS = 4000      # about this many new elements per Gmsh script (each run
+                            # costs some 0.1 s to start; a later pass meshes anew only
+                            # the scripts it changed)
 GROWTH = 1.0                # a re-meshed facet may have this many times its elements, plus 2
                             # (more would mean Gmsh made it finer than the fold left it)
 SHORT_FACTOR = 0.5          # a facet with an element shorter than this x size is re-meshed
@@ -359,59 +363,105 @@ def _even_boundaries(sheet, pieces, fixed, strips, size):
                 odd[f], odd[up] = 0, odd[up] ^ 1
 
 
-def _geo_script(sheet, size, pieces, strips):
-    """The Gmsh script of a sheet: every chain cut into its pieces (fixed segments), the
-    facets as plane surfaces meshed at `size` mm, strips transfinite.  Returns the script
-    and the points' coordinates in Gmsh point order (1-based ids)."""
-    lines = ["Mesh.Algorithm = 6;", "Mesh.RecombineAll = 1;",
-             "Mesh.RecombinationAlgorithm = 1;",
-             "Mesh.CharacteristicLengthExtendFromBoundary = 0;",
-             f"Mesh.CharacteristicLengthMax = {size!r};",
-             "Mesh.MshFileVersion = 2.2;"]
-    point_of_node, points = {}, []
+def _geo_scripts(sheet, size, pieces, strips, script_of_facet):
+    """The Gmsh scripts of a sheet: every chain cut into its pieces (fixed segments), the
+    facets as plane surfaces meshed at `size` mm, strips transfinite.  The facets are
+    split into groups of SCRIPT_FACETS, a script each: Gmsh meshes every surface from
+    its fixed boundary alone, so the groups mesh side by side, and a later pass meshes
+    again only the groups it changed.  Returns the scripts, each with the sheet point of
+    each of its points (in Gmsh point order, 1-based ids), and the sheet points'
+    coordinates and nodes (-1: a new point on a chain, shared by the facets beside it)."""
+    header = ["Mesh.Algorithm = 6;", "Mesh.RecombineAll = 1;",
+              "Mesh.RecombinationAlgorithm = 1;",
+              "Mesh.CharacteristicLengthExtendFromBoundary = 0;",
+              f"Mesh.CharacteristicLengthMax = {size!r};",
+              "Mesh.MshFileVersion = 2.2;"]
+    point_of_node, xy_points = {}, []
 
-    def point(xy, node=None):
+    def sheet_point(xy, node=None):
         if node is not None and node in point_of_node:
             return point_of_node[node]
-        points.append(xy)
-        pid = len(points)
-        lines.append(f"Point({pid}) = {{{float(xy[0])!r}, {float(xy[1])!r}, 0, {size!r}}};")
+        xy_points.append(xy)
         if node is not None:
-            point_of_node[node] = pid
-        return pid
+            point_of_node[node] = len(xy_points) - 1
+        return len(xy_points) - 1
 
-    segments_of, line_id = {}, 0
+    chain_points = {}
     for cid, chain in enumerate(sheet.chains, start=1):
         xy = sheet.chain_points(cid, pieces[cid])
-        ids = [point(xy[0], chain[0])] + [point(q) for q in xy[1:-1]] + [point(xy[-1], chain[-1])]
-        segs = []
-        for a, b in zip(ids[:-1], ids[1:]):
-            line_id += 1
-            lines.append(f"Line({line_id}) = {{{a}, {b}}};")
-            segs.append(line_id)
-        lines.append(f"Transfinite Curve{{{', '.join(map(str, segs))}}} = 2;")
-        segments_of[cid] = segs
-    loop_id = 0
-    for f, loops in sheet.surfaces.items():
-        areas = [abs(_loop_area(sheet, lp)) for lp in loops]
-        ids = []
-        for k in np.argsort(areas)[::-1]:
-            signed = []
-            for c in loops[k]:
-                segs = segments_of[abs(c)]
-                signed += segs if c > 0 else [-s for s in segs[::-1]]
-            loop_id += 1
-            lines.append(f"Curve Loop({loop_id}) = {{{', '.join(map(str, signed))}}};")
-            ids.append(loop_id)
-        lines.append(f"Plane Surface({f + 1}) = {{{', '.join(map(str, ids))}}};")
-        if f in strips:
-            corners = [point_of_node[n] for n in strips[f]]
-            lines.append(f"Transfinite Surface{{{f + 1}}} = {{{', '.join(map(str, corners))}}};")
-    node_of_point = np.full(len(points), -1, dtype=np.int64)
-    for node, pid in point_of_node.items():
-        node_of_point[pid - 1] = node
-    return ("\n".join(lines) + "\n", np.array(points, dtype=float).reshape(-1, 2),
-            node_of_point)
+        chain_points[cid] = ([sheet_point(xy[0], chain[0])]
+                             + [sheet_point(q) for q in xy[1:-1]]
+                             + [sheet_point(xy[-1], chain[-1])])
+    groups = {}
+    for f in sheet.surfaces:
+        groups.setdefault(script_of_facet[f], []).append(f)
+    scripts = []
+    for facets in groups.values():
+        lines, local, points = list(header), {}, []
+
+        def point(sp):
+            if sp not in local:
+                points.append(sp)
+                local[sp] = len(points)
+                x, y = xy_points[sp]
+                lines.append(f"Point({local[sp]}) = {{{float(x)!r}, {float(y)!r}, 0, {size!r}}};")
+            return local[sp]
+
+        segments_of, line_id, loop_id = {}, 0, 0
+        for f in facets:
+            loops = sheet.surfaces[f]
+            for cid in sorted({abs(c) for loop in loops for c in loop} - segments_of.keys()):
+                ids = [point(sp) for sp in chain_points[cid]]
+                segs = []
+                for a, b in zip(ids[:-1], ids[1:]):
+                    line_id += 1
+                    lines.append(f"Line({line_id}) = {{{a}, {b}}};")
+                    segs.append(line_id)
+                lines.append(f"Transfinite Curve{{{', '.join(map(str, segs))}}} = 2;")
+                segments_of[cid] = segs
+            areas = [abs(_loop_area(sheet, lp)) for lp in loops]
+            ids = []
+            for k in np.argsort(areas)[::-1]:
+                signed = []
+                for c in loops[k]:
+                    segs = segments_of[abs(c)]
+                    signed += segs if c > 0 else [-s for s in segs[::-1]]
+                loop_id += 1
+                lines.append(f"Curve Loop({loop_id}) = {{{', '.join(map(str, signed))}}};")
+                ids.append(loop_id)
+            lines.append(f"Plane Surface({f + 1}) = {{{', '.join(map(str, ids))}}};")
+            if f in strips:
+                corners = [point(point_of_node[n]) for n in strips[f]]
+                lines.append(f"Transfinite Surface{{{f + 1}}} = "
+                             f"{{{', '.join(map(str, corners))}}};")
+        scripts.append(("\n".join(lines) + "\n", np.array(points, dtype=np.int64)))
+    node_of_point = np.full(len(xy_points), -1, dtype=np.int64)
+    for node, sp in point_of_node.items():
+        node_of_point[sp] = node
+    return scripts, np.array(xy_points, dtype=float).reshape(-1, 2), node_of_point
+
+
+def _joined_meshes(meshes, scripts, point_xy):
+    """One sheet's Gmsh meshes (one per script) as one: nodes at a script point (Gmsh
+    writes coordinates back to 16 digits: matched by distance) take its
+    sheet point's id (1-based) and coordinates, the others ids after them; the elements
+    renumbered alike."""
+    nodes, elements, next_id = {}, [], len(point_xy) + 1
+    for (mesh_nodes, mesh_elements), (_, points) in zip(meshes, scripts):
+        gids = np.fromiter(mesh_nodes, dtype=np.int64, count=len(mesh_nodes))
+        gxy = np.array([mesh_nodes[g] for g in gids.tolist()], dtype=float).reshape(-1, 2)
+        mine = point_xy[points]
+        dist, near = cKDTree(mine).query(gxy)
+        at_point = dist <= 1e-9 * (1.0 + np.abs(gxy).max())
+        new_id = np.where(at_point, points[near] + 1, 0)
+        fresh = ~at_point
+        new_id[fresh] = next_id + np.arange(fresh.sum())
+        next_id += int(fresh.sum())
+        gxy[at_point] = mine[near[at_point]]
+        renumber = dict(zip(gids.tolist(), new_id.tolist()))
+        nodes.update(zip(new_id.tolist(), map(tuple, gxy.tolist())))
+        elements += [(sid, [renumber[g] for g in ns]) for sid, ns in mesh_elements]
+    return nodes, elements
 
 
 def _loop_area(sheet, loop):
@@ -460,32 +510,42 @@ def _run_gmsh(scripts, gmsh, cache=None):
 
 
 def _run_gmsh_now(scripts, gmsh):
+    """Gmsh on each script, as many at once as there are processors (the longest
+    scripts first); each script's mesh (nodes, elements)."""
     with tempfile.TemporaryDirectory(prefix="airbagfold-remesh-") as folder:
         files = []
         for k, script in enumerate(scripts):
-            geo, msh = os.path.join(folder, f"sheet{k}.geo"), os.path.join(folder, f"sheet{k}.msh")
+            geo, msh = os.path.join(folder, f"facets{k}.geo"), os.path.join(folder, f"facets{k}.msh")
             with open(geo, "w") as handle:
                 handle.write(script)
             files.append((geo, msh))
-        results, reason = [None] * len(scripts), "no message"
-        for _ in range(GMSH_ATTEMPTS):
-            todo = [k for k, r in enumerate(results) if r is None]
-            if not todo:
-                break
+
+        def run(k):
             try:
-                runs = [(k, subprocess.Popen([gmsh, files[k][0], "-2", "-nt", "1", "-o",
-                                              files[k][1]], stdout=subprocess.PIPE,
-                                             stderr=subprocess.STDOUT, text=True))
-                        for k in todo]
+                done = subprocess.run([gmsh, files[k][0], "-2", "-nt", "1", "-o", files[k][1]],
+                                      stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                                      text=True)
             except OSError as exc:
-                raise AirbagFoldError(f"cannot run Gmsh as {gmsh!r} ({exc}); install Gmsh or "
-                                      f"set its path in FEM's Gmsh preferences") from None
-            for k, run in runs:
-                out, _ = run.communicate()
-                if run.returncode == 0 and os.path.exists(files[k][1]):
-                    results[k] = _read_msh22(files[k][1])
-                else:
-                    reason = (out.strip().splitlines() or ["no message"])[-1]
+                return exc
+            if done.returncode == 0 and os.path.exists(files[k][1]):
+                return _read_msh22(files[k][1])
+            return (done.stdout.strip().splitlines() or ["no message"])[-1]
+
+        results, reason = [None] * len(scripts), "no message"
+        with ThreadPoolExecutor(max_workers=os.cpu_count() or 2) as pool:
+            for _ in range(GMSH_ATTEMPTS):
+                todo = sorted((k for k, r in enumerate(results) if r is None),
+                              key=lambda k: -len(scripts[k]))
+                if not todo:
+                    break
+                for k, result in zip(todo, pool.map(run, todo)):
+                    if isinstance(result, OSError):
+                        raise AirbagFoldError(f"cannot run Gmsh as {gmsh!r} ({result}); install "
+                                              f"Gmsh or set its path in FEM's Gmsh preferences")
+                    if isinstance(result, str):
+                        reason = result
+                    else:
+                        results[k] = result
         if any(r is None for r in results):
             raise AirbagFoldError(f"Gmsh made no facet mesh in {GMSH_ATTEMPTS} runs: {reason}")
         return results
@@ -512,10 +572,15 @@ def remesh_facets(mesh, size, gmsh="gmsh", short=SHORT_FACTOR):
                              "elements_after": mesh.n_elements}
     member = facet >= 0
     facet[member] = np.unique(facet[member], return_inverse=True)[1]
+    # facets in id order, about SCRIPT_ELEMENTS new elements per Gmsh script; fixed for
+    # all passes, so that a pass's unchanged scripts are not meshed again
+    area = np.abs(element_vector_areas(mesh.reference, mesh.elements)[member, 2])
+    expected = np.bincount(facet[member], weights=area) / size ** 2
+    script_of_facet = ((np.cumsum(expected) - expected) // SCRIPT_ELEMENTS).astype(np.int64)
     free = set()                   # facets that failed as strips: meshed freely next
     meshed = {}                    # Gmsh's meshes by script, across passes
     for attempt in range(1, MAX_ATTEMPTS + 1):
-        out, bad, info = _remesh_pass(mesh, facet, size, gmsh, free, meshed)
+        out, bad, info = _remesh_pass(mesh, facet, size, gmsh, script_of_facet, free, meshed)
         if not len(bad):
             break
         retry = [f for f in bad.tolist() if f in info["strip_facets"] and f not in free]
@@ -531,9 +596,10 @@ def remesh_facets(mesh, size, gmsh="gmsh", short=SHORT_FACTOR):
     return out, info
 
 
-def _remesh_pass(mesh, facet, size, gmsh, free=(), cache=None):
-    """One re-mesh of the given facets (`free`: ids not to mesh as strips; `cache`: Gmsh's
-    meshes by script): (mesh, facets whose new mesh is wrong, info)."""
+def _remesh_pass(mesh, facet, size, gmsh, script_of_facet, free=(), cache=None):
+    """One re-mesh of the given facets (`script_of_facet`: the Gmsh script of each; `free`:
+    ids not to mesh as strips; `cache`: Gmsh's meshes by script): (mesh, facets whose new
+    mesh is wrong, info)."""
     el = mesh.elements
     n_facets = int(facet.max() + 1)
     # a facet holding a transient patch (strained) is re-meshed as one
@@ -568,19 +634,21 @@ def _remesh_pass(mesh, facet, size, gmsh, free=(), cache=None):
         pieces, strips = _pieces(sheet, size, free)
         info["strip_facets"].update(strips)
         info["strips"] += len(strips)
-        sheets.append((part, in_part, z) + _geo_script(sheet, GMSH_LENGTH_FACTOR * size,
-                                                         pieces, strips))
-    # the panels' Gmsh runs side by side
-    meshed = _run_gmsh([sh[3] for sh in sheets], gmsh, cache)
+        sheets.append((part, in_part, z) + _geo_scripts(sheet, GMSH_LENGTH_FACTOR * size,
+                                                          pieces, strips, script_of_facet))
+    # the scripts of both panels' Gmsh runs side by side
+    meshed = _run_gmsh([sc for sh in sheets for sc, _ in sh[3]], gmsh, cache)
+    joined, done = [], 0
+    for sh in sheets:
+        joined.append(_joined_meshes(meshed[done:done + len(sh[3])], sh[3], sh[4]))
+        done += len(sh[3])
     for (part, in_part, z, _, point_xy, node_of_point), (nodes, elements) in zip(sheets,
-                                                                                  meshed):
-        # Gmsh writes its points back to 16 digits: match them to ours by distance
+                                                                                  joined):
+        # ids up to the sheet's point count are its points (_joined_meshes)
         gids = np.fromiter(nodes, dtype=np.int64, count=len(nodes))
         gxy = np.array([nodes[g] for g in gids.tolist()], dtype=float).reshape(-1, 2)
-        dist, near = cKDTree(point_xy).query(gxy)
-        at_point = dist <= 1e-9 * (1.0 + np.abs(gxy).max())
-        gxy[at_point] = point_xy[near[at_point]]
-        old = np.where(at_point, node_of_point[near], -1)
+        at_point = gids <= len(point_xy)
+        old = np.where(at_point, node_of_point[np.minimum(gids, len(point_xy)) - 1], -1)
         index = np.full(gids.max() + 1, -1, dtype=np.int64)
         index[gids[old >= 0]] = old[old >= 0]
         used = np.zeros(len(index), dtype=bool)
