@@ -53,8 +53,8 @@ def coarsen_bag(path, size, rows=None, remesh=True):
                             float(length[mine].min())]
                      for code, name in KIND_NAMES.items()
                      for mine in [short & (coarse.kind == code)] if mine.any()}
-    return {"by_kind": by_kind, "short_by_kind": short_by_kind, "unfolded": flat.n_elements, "folded": folded.n_elements,
-            "coarsened": coarse.n_elements, "seconds": seconds,
+    return {"by_kind": by_kind, "short_by_kind": short_by_kind, "unfolded": flat.n_elements,
+            "folded": folded.n_elements, "coarsened": coarse.n_elements, "seconds": seconds,
             "least_length": float(length[not_rim].min()),
             "area_change_percent": float(100 * (area - ref) / ref)}
 

@@ -366,7 +366,7 @@ def _even_boundaries(sheet, pieces, fixed, strips, size):
 def _geo_scripts(sheet, size, pieces, strips, script_of_facet):
     """The Gmsh scripts of a sheet: every chain cut into its pieces (fixed segments), the
     facets as plane surfaces meshed at `size` mm, strips transfinite.  The facets are
-    split into groups of SCRIPT_FACETS, a script each: Gmsh meshes every surface from
+    split into groups (`script_of_facet`), a script each: Gmsh meshes every surface from
     its fixed boundary alone, so the groups mesh side by side, and a later pass meshes
     again only the groups it changed.  Returns the scripts, each with the sheet point of
     each of its points (in Gmsh point order, 1-based ids), and the sheet points'
@@ -442,10 +442,10 @@ def _geo_scripts(sheet, size, pieces, strips, script_of_facet):
 
 
 def _joined_meshes(meshes, scripts, point_xy):
-    """One sheet's Gmsh meshes (one per script) as one: nodes at a script point (Gmsh
-    writes coordinates back to 16 digits: matched by distance) take its
-    sheet point's id (1-based) and coordinates, the others ids after them; the elements
-    renumbered alike."""
+    """One sheet's Gmsh meshes (one per script) as one: nodes at a script point (matched
+    by distance: Gmsh writes coordinates back to 16 digits) take its sheet point's id
+    (1-based) and exact coordinates, the others ids after them; elements renumbered
+    alike."""
     nodes, elements, next_id = {}, [], len(point_xy) + 1
     for (mesh_nodes, mesh_elements), (_, points) in zip(meshes, scripts):
         gids = np.fromiter(mesh_nodes, dtype=np.int64, count=len(mesh_nodes))
@@ -515,7 +515,7 @@ def _run_gmsh_now(scripts, gmsh):
     with tempfile.TemporaryDirectory(prefix="airbagfold-remesh-") as folder:
         files = []
         for k, script in enumerate(scripts):
-            geo, msh = os.path.join(folder, f"facets{k}.geo"), os.path.join(folder, f"facets{k}.msh")
+            geo, msh = (os.path.join(folder, f"facets{k}.{ext}") for ext in ("geo", "msh"))
             with open(geo, "w") as handle:
                 handle.write(script)
             files.append((geo, msh))
