@@ -14,6 +14,7 @@ import FreeCAD
 
 from . import api
 from .core.errors import AirbagFoldError
+from .features.base import stage_listener
 from .io.atomic import atomic_write
 from .io import formats
 from .plan import load_plan, parse_plan
@@ -65,7 +66,8 @@ def build_document(plan, doc, progress=_console_progress):
     for k, obj in enumerate(steps):
         # step by step (each with what it depends on), so that a long plan shows progress
         step_started = time.time()
-        doc.recompute([obj])
+        with stage_listener(progress):
+            doc.recompute([obj])
         error = _first_error(doc)
         if error:
             raise AirbagFoldError(error)

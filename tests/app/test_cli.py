@@ -38,6 +38,21 @@ def test_demo_plan_runs_and_writes_the_three_files(tmp_path):
     assert re.search(r"step 1 of 1, BagMesh: \d+ elements in [\d.]+ s", result.stderr)
 
 
+def test_a_coarsen_step_shows_its_stages(tmp_path):
+    """A Coarsen step (long at production size) tells a plan run what it is doing."""
+    plan = {**BASE, "name": "coarse", "coarsen": {},
+            "folds": [{"point": [60, 0], "direction": [0, 1], "width": 4, "side": "right",
+                       "sense": "clockwise"}]}
+    result = run_cli(["run", write_plan(tmp_path, plan), "--out", str(tmp_path / "out"),
+                      "--no-pictures"], tmp_path)
+    assert result.returncode == 0, result.stderr
+    text = result.stdout + result.stderr
+    for stage in (r"Coarsen: re-meshing \d+ refined facets through Gmsh, pass 1 \(0%\)",
+                  r"Coarsen: merging nodes, round 1 of \d+", r"Coarsen: searching \d+ elements "
+                  r"for self-intersections", r"Coarsen: coarsened \d+ to \d+ elements \(100%\)"):
+        assert re.search(stage, text), (stage, text[-3000:])
+
+
 def write_plan(tmp_path, plan):
     path = tmp_path / "plan.json"
     path.write_text(json.dumps(plan))

@@ -233,3 +233,18 @@ def test_no_speck_sets_the_time_step():
     assert edge_faults(polygons(out)) == (0, 0)
     assert len(self_intersections(out)) == 0
     assert min_char_length(out.positions, polygons(out)) > 0.05
+
+
+def test_progress_hears_of_every_stage(folded_bag, coarse):
+    """progress(fraction, message) hears of the re-mesh and the merges, fractions rising
+    from 0 to 1, and the result is the same as without it."""
+    heard = []
+    out, _ = coarsen(folded_bag, CoarsenSpec(10.0),
+                     progress=lambda fraction, message: heard.append((fraction, message)))
+    fractions = [f for f, _ in heard]
+    assert fractions[0] == 0.0 and fractions[-1] == 1.0
+    assert all(b >= a for a, b in zip(fractions, fractions[1:]))
+    messages = " | ".join(m for _, m in heard)
+    assert "through Gmsh" in messages and "merging nodes" in messages
+    assert "self-intersections" in messages
+    assert np.array_equal(out.elements, coarse[0].elements)

@@ -95,6 +95,7 @@ RELOCATE_ROUNDS = 2            # rounds of sliver relocation, each followed by m
 LINE_SIN = 1e-9                # two feature edges this close to a line are one straight line
 STAR_SHORT = 0.25              # a star with an element shorter than this x target is relocated
 MAX_ATTEMPTS = 6               # coarsenings with more nodes held, after a penetration
+REMESH_SHARE = 0.6             # of the progress reported: the re-mesh's (mostly Gmsh)
 
 
 @dataclass(frozen=True)
@@ -655,14 +656,16 @@ def _compact(pos, ref, el):
     return pos[used], ref[used], np.where(el >= 0, new[np.maximum(el, 0)], -1), np.flatnonzero(used)
 
 
-def coarsen(mesh, spec, check_penetration=True, gmsh="gmsh"):
+def coarsen(mesh, spec, check_penetration=True, gmsh="gmsh", progress=None):
     """The coarsened LayeredMesh (a new object; `mesh` is not changed) and a dict of what
     was done.  Kept nodes keep their index order; removed nodes are merged into neighbours;
     relocated nodes (info["moved_nodes"]) moved along the surface and the re-mesh's new
     nodes (info["new_nodes"]) carry the exact reference of their place.
     With check_penetration, a result that intersects itself where its input did not is
     coarsened again with the nodes of the offending elements held, and refused if it still
-    does."""
+    does.  progress(fraction, message), if given, hears of each stage (fractions rise
+    from 0 to 1)."""
+    report = progress or (lambda fraction, message: None)
     spec.validate()
     elements_before = mesh.n_elements
     if mesh.n_elements == 0:
@@ -674,9 +677,17 @@ def coarsen(mesh, spec, check_penetration=True, gmsh="gmsh"):
     if spec.remesh:
         # the same surface with the fold's slivers and fans replaced by target-size
         # elements; the merges below then work on what the re-mesh kept
-        mesh, remeshed = remesh_facets(original, spec.target_size, gmsh)
+        mesh, remeshed = remesh_facets(
+            original, spec.target_size, gmsh,
+            progress=lambda fraction, message: report(REMESH_SHARE * fraction, message))
     frozen = np.zeros(mesh.n_nodes, dtype=bool)
     for attempt in range(MAX_ATTEMPTS):
+        # each attempt after a penetration takes half the share left
+        share = (1 - REMESH_SHARE) * 0.5 ** (attempt + 1)
+        start = 1 - 2 * share
+        if attempt:
+            report(start, f"the result penetrates: merging again with {int(frozen.sum())} "
+                          f"nodes held (attempt {attempt + 1} of {MAX_ATTEMPTS})")
         el, part, kind = mesh.elements.copy(), mesh.part.copy(), mesh.kind.copy()
         pos, ref = mesh.positions, mesh.reference
         strips = 0
@@ -691,6 +702,8 @@ def coarsen(mesh, spec, check_penetration=True, gmsh="gmsh"):
         # references of relocated nodes come from the input, where the map is known
         source = SourceMap(original.positions, original.reference, original.elements)
         for round_ in range(RELOCATE_ROUNDS + 1):
+            report(start + share * round_ / (RELOCATE_ROUNDS + 2),
+                   f"merging nodes, round {round_ + 1} of {RELOCATE_ROUNDS + 1}")
             el, part, kind, count, dirty = _merge_passes(
                 pos, ref, el, part, kind, spec, frozen, dirty, round_ == RELOCATE_ROUNDS)
             passes += count
@@ -708,6 +721,8 @@ def coarsen(mesh, spec, check_penetration=True, gmsh="gmsh"):
         out = LayeredMesh(pos, ref, el, part, kind)
         if not check_penetration:
             break
+        report(start + share * (RELOCATE_ROUNDS + 1) / (RELOCATE_ROUNDS + 2),
+               f"searching {out.n_elements} elements for self-intersections")
         pairs = self_intersections(out)
         if not len(pairs):
             break
@@ -727,4 +742,5 @@ def coarsen(mesh, spec, check_penetration=True, gmsh="gmsh"):
             "new_nodes": int(((remeshed["input_node"][nodes] < 0) & ~moved[nodes]).sum()),
             "attempts": attempt + 1,
             "elements_before": elements_before, "elements_after": out.n_elements}
+    report(1.0, f"coarsened {elements_before} to {out.n_elements} elements")
     return out, info

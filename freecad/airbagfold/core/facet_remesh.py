@@ -551,13 +551,13 @@ def _run_gmsh_now(scripts, gmsh):
         return results
 
 
-def remesh_facets(mesh, size, gmsh="gmsh", short=SHORT_FACTOR):
+def remesh_facets(mesh, size, gmsh="gmsh", short=SHORT_FACTOR, progress=None):
     """The mesh with its refined planar facets (those holding an element whose
     characteristic length is below `short` x `size`) meshed anew at `size` mm, and a dict
     of what was done.  Other elements keep their nodes; new nodes carry the reference of
     their place.  A facet whose new mesh does not tile it (Gmsh can miss a boundary edge
     where a facet is much thinner than the size) is kept as it was, and the others meshed
-    again."""
+    again.  progress(fraction, message), if given, hears of each pass."""
     if not np.isfinite(size) or size <= 0:
         raise AirbagFoldError(f"target element size must be greater than 0 mm, got {size}")
     facet = planar_facets(mesh)
@@ -580,6 +580,10 @@ def remesh_facets(mesh, size, gmsh="gmsh", short=SHORT_FACTOR):
     free = set()                   # facets that failed as strips: meshed freely next
     meshed = {}                    # Gmsh's meshes by script, across passes
     for attempt in range(1, MAX_ATTEMPTS + 1):
+        if progress:
+            # the first pass meshes everything, later ones what changed: half the rest each
+            progress(1 - 0.5 ** (attempt - 1), f"re-meshing {len(expected)} refined facets "
+                     f"through Gmsh, pass {attempt}")
         out, bad, info = _remesh_pass(mesh, facet, size, gmsh, script_of_facet, free, meshed)
         if not len(bad):
             break

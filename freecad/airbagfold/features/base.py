@@ -1,6 +1,7 @@
 """Plumbing shared by the workbench's proxies."""
 import os
 import tempfile
+from contextlib import contextmanager
 
 import FreeCAD
 
@@ -133,3 +134,31 @@ def store_mesh_result(obj, mesh):
     obj.Extent = FreeCAD.Vector(*(hi - lo))
     obj.NodeCount = mesh.n_nodes
     obj.ElementCount = mesh.n_elements
+
+
+_stage_listeners = []
+
+
+@contextmanager
+def stage_listener(listen):
+    """Within it, stage messages of long work go to listen(text) (a plan run's progress)
+    instead of FreeCAD's console."""
+    _stage_listeners.append(listen)
+    try:
+        yield
+    finally:
+        _stage_listeners.remove(listen)
+
+
+def stage_messages(label):
+    """A progress(fraction, message) callback for long work that reports each stage: to
+    the stage listener if one is set, else to FreeCAD's console (the report view).  A
+    recompute runs FreeCAD's own progress bar, one step per object, so a feature cannot
+    drive one of its own."""
+    def report(fraction, message):
+        text = f"{label}: {message} ({fraction:.0%})"
+        if _stage_listeners:
+            _stage_listeners[-1](text)
+        else:
+            FreeCAD.Console.PrintMessage(f"Airbag Fold: {text}\n")
+    return report

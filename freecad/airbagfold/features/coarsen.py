@@ -12,7 +12,8 @@ from ..core.coarsen import DEFAULT_BEND_ROWS, DEFAULT_TOLERANCE, CoarsenSpec, co
 from ..core.errors import AirbagFoldError
 from ..core.layered_mesh import KIND_RIM
 from ..core.quality import characteristic_length
-from .base import FeatureProxy, LayeredMeshStore, add_property, base_mesh, store_mesh_result
+from .base import (FeatureProxy, LayeredMeshStore, add_property, base_mesh, stage_messages,
+                   store_mesh_result)
 
 
 def upstream_element_size(obj):
@@ -76,7 +77,8 @@ class Coarsen(FeatureProxy):
         base = base_mesh(obj)
         started = time.perf_counter()
         try:
-            mesh, _ = coarsen(base, self.spec(obj), gmsh=gmsh_mesher.gmsh_binary())
+            mesh, _ = coarsen(base, self.spec(obj), gmsh=gmsh_mesher.gmsh_binary(),
+                              progress=stage_messages(obj.Label))
         except AirbagFoldError as exc:
             message = str(exc)
             raise AirbagFoldError(message if message.startswith(obj.Label)
