@@ -11,6 +11,7 @@ from freecad.airbagfold.core.coarsen import CoarsenSpec, coarsen
 from freecad.airbagfold.core.errors import AirbagFoldError
 from freecad.airbagfold.core.fold import FoldSpec, fold
 from freecad.airbagfold.core.intersect import min_clearance, self_intersections
+from freecad.airbagfold.core.layered_mesh import KIND_RIM
 from meshes import two_panels
 
 GAP = 0.4
@@ -233,6 +234,27 @@ def test_no_speck_sets_the_time_step():
     assert edge_faults(polygons(out)) == (0, 0)
     assert len(self_intersections(out)) == 0
     assert min_char_length(out.positions, polygons(out)) > 0.05
+
+
+def test_a_seam_segment_beside_a_seam_node_goes():
+    """A bend row line that meets the rim 0.04 mm from a node of the seam leaves a seam
+    segment that short, and a sliver panel triangle on it (characteristic length 0.02 mm,
+    which the re-mesh keeps, the rim being kept): the rim quad on that segment collapses
+    along the seams, with the sliver, where that shortens nothing and changes the area by
+    at most the tolerance along the segment."""
+    pos, el = two_panels(30, 20, 300.0, 200.0, GAP)
+    folded = fold(assemble_bag(pos, el, gap=GAP, size=10.0),
+                  FoldSpec((45.0, 0.0), (0.0, 1.0), 4.0, "right", "clockwise"))
+    out, _ = coarsen(folded, CoarsenSpec(10.0))
+    polys = polygons(out)
+    assert edge_faults(polys) == (0, 0)
+    assert len(self_intersections(out)) == 0
+    panels = [p for p, kind in zip(polys, out.kind) if kind != KIND_RIM]
+    assert min_char_length(out.positions, panels) > 0.5
+    ratio_before = (fan_area(folded.positions, polygons(folded))
+                    / fan_area(folded.reference, polygons(folded)))
+    assert abs(fan_area(out.positions, polys) / fan_area(out.reference, polys)
+               - ratio_before) < 2e-5
 
 
 def test_progress_hears_of_every_stage(folded_bag, coarse):

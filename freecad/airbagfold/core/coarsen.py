@@ -39,7 +39,11 @@ priority (shortest reference edge first) and vectorised over all candidates; the
 the changed elements are recounted after each pass and a merge that would leave an edge
 open, over-shared or flipped is undone.  Only the neighbourhoods that changed are tested
 again in the next pass.  Before the merges, strips of thin quads collapse whole
-(strip_collapse), which single merges cannot do without making triangles.  Between
+(strip_collapse), which single merges cannot do without making triangles; so does a rim
+quad on a seam segment shorter than STRIP_FACTOR x the target (where a bend row line met
+the seam beside a seam node, the re-mesh keeping the rim), along both seams, with the
+panel sliver beside it (where that raises the least length a quarter, the area may change
+by the tolerance times the segment and warpage grow by STRONG_WARPAGE).  Between
 rounds of merges, nodes of sliver stars are relocated (relocate: the node moves within
 its star's plane, crease or straight feature line and takes the exact reference of its
 new material point), which frees further merges; this is the one way a node's position
@@ -64,8 +68,8 @@ from .fold import FLAT_STRAIN
 from .geometry import (element_areas, element_normals, element_side_lengths,
                        element_side_strains)
 from .intersect import closest_points_on_triangles, self_intersections
-from .layered_mesh import (KIND_FLAT, KIND_RIM, KIND_TRANSIENT, LayeredMesh, is_bend,
-                           kind_family)
+from .layered_mesh import (KIND_FLAT, KIND_RIM, KIND_TRANSIENT, PART_BOTTOM, PART_TOP,
+                           LayeredMesh, is_bend, kind_family)
 from .quality import aspect_ratio, characteristic_length, scaled_jacobian, warpage_deg
 from .relocate import SourceMap, relocate
 from .strip_collapse import ring_merges, strip_rings
@@ -494,9 +498,13 @@ def _strip_pass(pos, ref, el, part, kind, spec, frozen):
     cl = characteristic_length(pos, el)
     quad = el[:, 3] >= 0
     sliver = quad & (aspect_ratio(pos, el) > MAX_ASPECT) & (cl < STRIP_FACTOR * spec.target_size)
+    # the rim strip is one gap high: never collapsed across, only along its seams
+    rim_side = _short_seam_sides(ref, el, part, kind, STRIP_FACTOR * spec.target_size)
+    sliver = (sliver & (kind != KIND_RIM)) | (rim_side >= 0)
     if not sliver.any():
         return el, part, kind, 0
-    rings, c4 = strip_rings(pos, ref, el, STRIP_FACTOR * spec.target_size, sliver, frozen)
+    rings, c4 = strip_rings(pos, ref, el, STRIP_FACTOR * spec.target_size, sliver, frozen,
+                            start_side=rim_side)
     if not rings:
         return el, part, kind, 0
     group = part.astype(np.int64) * 8 + kind_family(kind).astype(np.int64)
@@ -548,15 +556,26 @@ def _strip_pass(pos, ref, el, part, kind, spec, frozen):
         return out
 
     ok = ~bad & (per(np.ones(len(nci)), nci, np.add, 0.0) > 0)
+    # a rim ring (a seam segment the cut left next to a seam node) that raises its star's
+    # least length a quarter may change the area by the tolerance over the segments
+    # and add warpage up to STRONG_WARPAGE to fabric already warped by the bend
+    seam_ring = np.array([rim_side[rings[r][0][0]] >= 0 for r in ring_of])
+    seam_rescue = seam_ring & (per(mn["cl"], nci, np.minimum, np.inf)
+                               >= RESCUE_GAIN * per(mo["cl"], ci, np.minimum, np.inf))
+    removed_length = np.bincount(owner, weights=np.linalg.norm(ref[rem] - ref[kept], axis=1),
+                                 minlength=n_cand)
+    area_slack = np.where(seam_rescue, spec.tolerance * removed_length,
+                          METRIC_RTOL * per(mo["ref_area"], ci, np.add, 0.0))
     ok &= (np.abs(per(mn["err"], nci, np.add, 0.0) - per(mo["err"], ci, np.add, 0.0))
-           <= METRIC_RTOL * per(mo["ref_area"], ci, np.add, 0.0) + 1e-12)
+           <= area_slack + 1e-12)
     ok &= per(mn["strain"], nci, np.maximum, 0.0) <= per(mo["strain"], ci, np.maximum, 0.0) + METRIC_RTOL
     ok &= per(mn["cl"], nci, np.minimum, np.inf) >= per(mo["cl"], ci, np.minimum, np.inf) * (1 - 1e-9)
     ok &= per(mn["ar"], nci, np.maximum, 0.0) <= np.maximum(per(mo["ar"], ci, np.maximum, 0.0), MAX_ASPECT)
     ok &= (per(mn["jac"], nci, np.minimum, np.inf)
            >= np.minimum(per(mo["jac"], ci, np.minimum, np.inf), MIN_JACOBIAN) - 1e-9)
     ok &= (per(mn["warp"], nci, np.maximum, 0.0)
-           <= np.maximum(per(mo["warp"], ci, np.maximum, 0.0), MAX_WARPAGE) + 1e-9)
+           <= np.maximum(per(mo["warp"], ci, np.maximum, 0.0), MAX_WARPAGE)
+           + np.where(seam_rescue, STRONG_WARPAGE, 0.0) + 1e-9)
     ok &= per(mn["ref_side"], nci, np.maximum, 0.0) <= MAX_SIDE_FACTOR * spec.target_size
     # every new element faces as the element it replaces did, now and in the reference
     turn = np.minimum(np.einsum("ij,ij->i", mn["n"], mo["n"][alive]),
@@ -585,6 +604,30 @@ def _strip_pass(pos, ref, el, part, kind, spec, frozen):
     if _bad_elements(new_el, n).any():        # a strip that breaks the edges: none at all
         return el, part, kind, 0
     return new_el, new_part, new_kind, done
+
+
+def _short_seam_sides(ref, el, part, kind, short):
+    """Per element, for a rim quad whose sides along the seams (between two nodes of one
+    panel) are shorter than `short`: the first such side (its collapse takes the rim quad
+    and the panel elements across it away: where a cut line met the seam next to a seam
+    node); else -1."""
+    n = len(ref)
+    side = np.full(len(el), -1, dtype=np.int64)
+    rim = np.flatnonzero((kind == KIND_RIM) & (el[:, 3] >= 0))
+    if not len(rim):
+        return side
+    on_panel = np.zeros((n, 2), dtype=bool)
+    for col, which in enumerate((PART_BOTTOM, PART_TOP)):
+        rows = el[part == which]
+        on_panel[rows[rows >= 0], col] = True
+    q = el[rim]
+    nxt = np.roll(q, -1, axis=1)
+    seam = (on_panel[q] & on_panel[nxt]).any(axis=2)
+    length = np.linalg.norm(ref[nxt] - ref[q], axis=2)
+    ok = seam & np.roll(seam, -2, axis=1) & (length < short)
+    has = ok.any(axis=1)
+    side[rim[has]] = np.argmax(ok[has], axis=1)
+    return side
 
 
 def _movable(pos, ref, el, part, kind, frozen):

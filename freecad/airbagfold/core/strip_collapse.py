@@ -32,10 +32,11 @@ def _side_table(el, n_nodes):
     return c4, nxt, key, across.reshape(key.shape)
 
 
-def strip_rings(pos, ref, el, short, is_sliver, frozen):
+def strip_rings(pos, ref, el, short, is_sliver, frozen, start_side=None):
     """Rings to collapse: lists of (removed node, kept node) merges.  short: the reference
     length below which a side counts as short; is_sliver: quads whose presence makes a ring
-    worth collapsing."""
+    worth collapsing; start_side: per element, the side of a start quad to collapse (-1:
+    its shortest)."""
     n = len(pos)
     c4, nxt, key, across = _side_table(el, n)
     ref_len = np.linalg.norm(ref[nxt] - ref[c4], axis=2)
@@ -46,6 +47,10 @@ def strip_rings(pos, ref, el, short, is_sliver, frozen):
         if used_el[start]:
             continue
         k0 = int(np.argmin(ref_len[start]))
+        if start_side is not None and start_side[start] >= 0:
+            k0 = int(start_side[start])
+            if ref_len[start, k0] > short:
+                continue
         if ref_len[start, (k0 + 2) % 4] > short:
             continue
         # walk both ways from the start quad's short side pair
