@@ -49,6 +49,10 @@ def run():
     coarse = coarse[0]
     check("coarsen_valid", "Invalid" not in coarse.State and coarse.ElementCount > 0
           and coarse.ElementCount <= fold.ElementCount, (coarse.State, coarse.ElementCount))
+    reports = [w.toPlainText() for w in FreeCADGui.getMainWindow().findChildren(QtGui.QTextEdit)
+               if "Report" in w.objectName()]
+    check("coarsen_stages_reported", any("Coarsen: coarsened" in text and "through Gmsh" in text
+                                         for text in reports), [w[-300:] for w in reports])
     check("coarsen_icon", coarse.ViewObject.Proxy.getIcon().endswith("AirbagFold_Coarsen.svg"))
     check("coarsen_hides_fold", coarse.ViewObject.Visibility and not fold.ViewObject.Visibility)
     doc.undo()
