@@ -50,7 +50,7 @@ def gmsh_binary():
     return shutil.which("gmsh") or "gmsh"
 
 
-GMSH_ATTEMPTS = 3   # Debian's Gmsh 4.8.4 now and then exits without writing the mesh
+GMSH_ATTEMPTS = 6   # Debian's Gmsh 4.8.4 now and then segfaults at random on a bag outline
 
 
 def run_gmsh(gmsh_obj):

@@ -168,3 +168,32 @@ def test_saved_document_reopens_with_identical_mesh_without_recompute(doc, tmp_p
                              elements="tria")
     doc.recompute()
     assert_reopens_identical(freecad, doc, mesh, str(tmp_path / "saved.FCStd"))
+
+
+def test_a_gmsh_that_writes_no_mesh_is_named_and_tried_again(doc, freecad, tmp_path):
+    """A Gmsh that dies without a mesh (as Debian's 4.8.4 does now and then, at random) is
+    tried GMSH_ATTEMPTS times, then the BagMesh goes into error naming it, its Bag is
+    untouched, and with a working Gmsh the same document meshes."""
+    from freecad.airbagfold.gmsh_mesher import GMSH_ATTEMPTS
+    runs = tmp_path / "runs"
+    crashing = tmp_path / "gmsh"
+    crashing.write_text(f"#!/bin/sh\necho run >> {runs}\nexit 139\n")
+    crashing.chmod(0o755)
+    prefs = freecad.ParamGet("User parameter:BaseApp/Preferences/Mod/Fem/Gmsh")
+    standard = prefs.GetBool("UseStandardGmshLocation", True)
+    path = prefs.GetString("gmshBinaryPath", "")
+    prefs.SetBool("UseStandardGmshLocation", False)
+    prefs.SetString("gmshBinaryPath", str(crashing))
+    try:
+        bag = api.make_bag(api.disc_outline(200, doc=doc))
+        mesh = api.make_bag_mesh(bag, size=20)
+        doc.recompute()
+        assert "Invalid" in mesh.State and "Invalid" not in bag.State
+        assert f"Gmsh made no mesh in {GMSH_ATTEMPTS} runs" in api.error_of(mesh)
+        assert runs.read_text().count("run") == GMSH_ATTEMPTS
+    finally:
+        prefs.SetBool("UseStandardGmshLocation", standard)
+        prefs.SetString("gmshBinaryPath", path)
+    mesh.touch()
+    doc.recompute()
+    assert "Invalid" not in mesh.State and mesh.FemMesh.FaceCount > 0
