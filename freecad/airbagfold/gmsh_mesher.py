@@ -1,5 +1,7 @@
 """Shell mesh of a bag's shape through FreeCAD FEM's Gmsh tools (real Gmsh)."""
+import os
 import shutil
+import tempfile
 
 import FreeCAD
 
@@ -58,12 +60,15 @@ def run_gmsh(gmsh_obj):
     from femmesh.gmshtools import GmshTools
     reason = "no message"
     for attempt in range(1, GMSH_ATTEMPTS + 1):
+        tools = GmshTools(gmsh_obj)
         try:
-            error = GmshTools(gmsh_obj).create_mesh()
+            error = tools.create_mesh()
         except RuntimeError as exc:        # FEM could not read the mesh file Gmsh should write
             reason = str(exc)
             FreeCAD.Console.PrintWarning(f"Gmsh run {attempt} wrote no mesh ({reason})\n")
             continue
+        finally:
+            _remove_temporary_folder(getattr(tools, "working_dir", None))
         fem = gmsh_obj.FemMesh
         if fem is not None and fem.FaceCount > 0:
             if error and error.strip():
@@ -71,3 +76,18 @@ def run_gmsh(gmsh_obj):
             return fem
         reason = error.strip() or "an empty mesh"
     raise AirbagFoldError(f"Gmsh made no mesh in {GMSH_ATTEMPTS} runs: {reason}")
+
+
+def _remove_temporary_folder(folder):
+    """Remove the working folder of one FEM Gmsh run where FEM's working-directory setting
+    is its default, a new temporary folder per run (FEM leaves each behind: the geometry
+    and the mesh file, tens of MB at production size); folders the user chose stay."""
+    try:
+        from femsolver import settings
+        temporary = settings.get_dir_setting() == settings.DirSetting.TEMPORARY
+    except (ImportError, AttributeError):
+        return
+    if not (temporary and folder and os.path.basename(folder).startswith("fcfem_")):
+        return
+    if os.path.dirname(os.path.abspath(folder)) == os.path.abspath(tempfile.gettempdir()):
+        shutil.rmtree(folder, ignore_errors=True)

@@ -197,3 +197,15 @@ def test_a_gmsh_that_writes_no_mesh_is_named_and_tried_again(doc, freecad, tmp_p
     mesh.touch()
     doc.recompute()
     assert "Invalid" not in mesh.State and mesh.FemMesh.FaceCount > 0
+
+
+def test_meshing_leaves_no_temporary_folder(doc):
+    """FEM makes a temporary working folder for every Gmsh run (its default setting) and
+    leaves it; the BagMesh removes its own."""
+    import glob
+    import tempfile
+    before = set(glob.glob(os.path.join(tempfile.gettempdir(), "fcfem_*")))
+    mesh = api.make_bag_mesh(api.make_bag(api.disc_outline(200, doc=doc)), size=20)
+    doc.recompute()
+    assert mesh.FemMesh.FaceCount > 0
+    assert set(glob.glob(os.path.join(tempfile.gettempdir(), "fcfem_*"))) - before == set()
