@@ -559,9 +559,10 @@ def _strip_pass(pos, ref, el, part, kind, spec, frozen):
     # a rim ring (a seam segment the cut left next to a seam node) that raises its star's
     # least length a quarter may change the area by the tolerance over the segments
     # and add warpage up to STRONG_WARPAGE to fabric already warped by the bend
-    seam_ring = np.array([rim_side[rings[r][0][0]] >= 0 for r in ring_of])
-    seam_rescue = seam_ring & (per(mn["cl"], nci, np.minimum, np.inf)
-                               >= RESCUE_GAIN * per(mo["cl"], ci, np.minimum, np.inf))
+    cl_new = per(mn["cl"], nci, np.minimum, np.inf)
+    cl_old = per(mo["cl"], ci, np.minimum, np.inf)
+    start_quad = np.array([rings[r][0][0] for r in ring_of], dtype=np.int64)
+    seam_rescue = (rim_side[start_quad] >= 0) & (cl_new >= RESCUE_GAIN * cl_old)
     removed_length = np.bincount(owner, weights=np.linalg.norm(ref[rem] - ref[kept], axis=1),
                                  minlength=n_cand)
     area_slack = np.where(seam_rescue, spec.tolerance * removed_length,
@@ -569,7 +570,7 @@ def _strip_pass(pos, ref, el, part, kind, spec, frozen):
     ok &= (np.abs(per(mn["err"], nci, np.add, 0.0) - per(mo["err"], ci, np.add, 0.0))
            <= area_slack + 1e-12)
     ok &= per(mn["strain"], nci, np.maximum, 0.0) <= per(mo["strain"], ci, np.maximum, 0.0) + METRIC_RTOL
-    ok &= per(mn["cl"], nci, np.minimum, np.inf) >= per(mo["cl"], ci, np.minimum, np.inf) * (1 - 1e-9)
+    ok &= cl_new >= cl_old * (1 - 1e-9)
     ok &= per(mn["ar"], nci, np.maximum, 0.0) <= np.maximum(per(mo["ar"], ci, np.maximum, 0.0), MAX_ASPECT)
     ok &= (per(mn["jac"], nci, np.minimum, np.inf)
            >= np.minimum(per(mo["jac"], ci, np.minimum, np.inf), MIN_JACOBIAN) - 1e-9)

@@ -442,26 +442,28 @@ def _geo_scripts(sheet, size, pieces, strips, script_of_facet):
 
 
 def _joined_meshes(meshes, scripts, point_xy):
-    """One sheet's Gmsh meshes (one per script) as one: nodes at a script point (matched
-    by distance: Gmsh writes coordinates back to 16 digits) take its sheet point's id
-    (1-based) and exact coordinates, the others ids after them; elements renumbered
-    alike."""
-    nodes, elements, next_id = {}, [], len(point_xy) + 1
-    for (mesh_nodes, mesh_elements), (_, points) in zip(meshes, scripts):
-        gids = np.fromiter(mesh_nodes, dtype=np.int64, count=len(mesh_nodes))
-        gxy = np.array([mesh_nodes[g] for g in gids.tolist()], dtype=float).reshape(-1, 2)
+    """One sheet's Gmsh meshes (one per script) as one: (node ids, their xy, element rows
+    (m, 4) of node ids with -1 for a triangle's fourth, each element's facet).  Nodes at a
+    script point (matched by distance: Gmsh writes coordinates back to 16 digits) take
+    its sheet point's id (1-based) and exact coordinates, the others ids after them."""
+    ids, xys, rows, facets, next_id = [], [], [], [], len(point_xy) + 1
+    for (gids, gxy, el, surface), (_, points) in zip(meshes, scripts):
         mine = point_xy[points]
         dist, near = cKDTree(mine).query(gxy)
         at_point = dist <= 1e-9 * (1.0 + np.abs(gxy).max())
         new_id = np.where(at_point, points[near] + 1, 0)
-        fresh = ~at_point
-        new_id[fresh] = next_id + np.arange(fresh.sum())
-        next_id += int(fresh.sum())
-        gxy[at_point] = mine[near[at_point]]
-        renumber = dict(zip(gids.tolist(), new_id.tolist()))
-        nodes.update(zip(new_id.tolist(), map(tuple, gxy.tolist())))
-        elements += [(sid, [renumber[g] for g in ns]) for sid, ns in mesh_elements]
-    return nodes, elements
+        new_id[~at_point] = next_id + np.arange(np.count_nonzero(~at_point))
+        next_id += int(np.count_nonzero(~at_point))
+        xy = gxy.copy()
+        xy[at_point] = mine[near[at_point]]
+        renumber = np.zeros(gids.max() + 1, dtype=np.int64)
+        renumber[gids] = new_id
+        ids.append(new_id)
+        xys.append(xy)
+        rows.append(np.where(el >= 0, renumber[np.maximum(el, 0)], -1))
+        facets.append(surface - 1)
+    return (np.concatenate(ids), np.concatenate(xys), np.concatenate(rows),
+            np.concatenate(facets))
 
 
 def _loop_area(sheet, loop):
@@ -474,26 +476,29 @@ def _loop_area(sheet, loop):
 
 
 def _read_msh22(path):
-    """Nodes (id -> xy) and surface elements (surface id, node ids) of a Gmsh 2.2 file."""
+    """Node ids, their xy, surface elements (m, 4) of node ids (-1 for a triangle's
+    fourth) and each element's surface id, of a Gmsh 2.2 file."""
     with open(path) as handle:
         text = handle.read().split("$")
-    nodes, elements = {}, []
+    ids, xy, rows, surface = [], [], [], []
     for block in text:
         if block.startswith("Nodes"):
-            rows = block.split("\n")[2:]
-            for row in rows:
+            for row in block.split("\n")[2:]:
                 parts = row.split()
                 if len(parts) == 4:
-                    nodes[int(parts[0])] = (float(parts[1]), float(parts[2]))
+                    ids.append(int(parts[0]))
+                    xy.append((float(parts[1]), float(parts[2])))
         elif block.startswith("Elements"):
             for row in block.split("\n")[2:]:
                 parts = row.split()
                 if len(parts) < 3 or parts[1] not in ("2", "3"):
                     continue
                 ntags = int(parts[2])
-                elements.append((int(parts[3 + ntags - 1]),
-                                 [int(p) for p in parts[3 + ntags:]]))
-    return nodes, elements
+                surface.append(int(parts[3 + ntags - 1]))
+                nodes = [int(p) for p in parts[3 + ntags:]]
+                rows.append(nodes + [-1] * (4 - len(nodes)))
+    return (np.array(ids, dtype=np.int64), np.array(xy, dtype=float).reshape(-1, 2),
+            np.array(rows, dtype=np.int64).reshape(-1, 4), np.array(surface, dtype=np.int64))
 
 
 def _run_gmsh(scripts, gmsh, cache=None):
@@ -646,19 +651,14 @@ def _remesh_pass(mesh, facet, size, gmsh, script_of_facet, free=(), cache=None):
     for sh in sheets:
         joined.append(_joined_meshes(meshed[done:done + len(sh[3])], sh[3], sh[4]))
         done += len(sh[3])
-    for (part, in_part, z, _, point_xy, node_of_point), (nodes, elements) in zip(sheets,
-                                                                                  joined):
+    for (part, in_part, z, _, point_xy, node_of_point), (gids, gxy, rows, surface) in zip(
+            sheets, joined):
         # ids up to the sheet's point count are its points (_joined_meshes)
-        gids = np.fromiter(nodes, dtype=np.int64, count=len(nodes))
-        gxy = np.array([nodes[g] for g in gids.tolist()], dtype=float).reshape(-1, 2)
         at_point = gids <= len(point_xy)
         old = np.where(at_point, node_of_point[np.minimum(gids, len(point_xy)) - 1], -1)
         index = np.full(gids.max() + 1, -1, dtype=np.int64)
         index[gids[old >= 0]] = old[old >= 0]
         used = np.zeros(len(index), dtype=bool)
-        rows = np.full((len(elements), 4), -1, dtype=np.int64)
-        for k, (_, ns) in enumerate(elements):
-            rows[k, :len(ns)] = ns
         used[rows[rows >= 0]] = True
         fresh_ids = np.flatnonzero(used & (index < 0))
         index[fresh_ids] = n_next + np.arange(len(fresh_ids))
@@ -669,14 +669,13 @@ def _remesh_pass(mesh, facet, size, gmsh, script_of_facet, free=(), cache=None):
         # each new node is placed by its own facet's map (a node within CHAIN_TOL of a
         # curved border may lie just across it): the facet of the first element using it
         node_facet = np.full(len(index), -1, dtype=np.int64)
-        surface = np.array([sid - 1 for sid, _ in elements], dtype=np.int64)
         flat_rows, flat_surface = rows.ravel()[::-1], np.repeat(surface, 4)[::-1]
         node_facet[flat_rows[flat_rows >= 0]] = flat_surface[flat_rows >= 0]
         pos3 = _facet_positions(mesh, facet, ref3, node_facet[fresh_ids])
         new_pos.append(pos3)
         new_ref.append(ref3)
         new_el.append(np.where(rows >= 0, index[np.maximum(rows, 0)], -1))
-        new_facet.append(np.array([sid - 1 for sid, _ in elements], dtype=np.int64))
+        new_facet.append(surface)
     pos = np.vstack([mesh.positions] + new_pos)
     ref = np.vstack([mesh.reference] + new_ref)
     made = np.vstack(new_el) if new_el else np.zeros((0, 4), dtype=np.int64)
