@@ -1,10 +1,12 @@
 """Shell mesh of a bag's shape through FreeCAD FEM's Gmsh tools (real Gmsh)."""
 import os
+import re
 import shutil
 import tempfile
 
 import FreeCAD
 
+from .core import gmsh_process
 from .core.errors import AirbagFoldError
 
 
@@ -41,41 +43,60 @@ def configure(gmsh_obj, size, quads):
             setattr(gmsh_obj, name, value)
 
 
-def gmsh_binary():
-    """The Gmsh executable FEM's preferences name, else the one on PATH (what FEM uses
-    with its standard location)."""
+PREFERENCES = "User parameter:BaseApp/Preferences/Mod/AirbagFold"
+
+
+def gmsh_command():
+    """The Gmsh to run: an executable FEM's preferences name (the user chose it there), else
+    the workbench's choice (its preference 'Gmsh': 'pypi' or 'system'; $AIRBAGFOLD_GMSH
+    before it), else PyPI's (gmsh_process.DEFAULT_CHOICE)."""
     prefs = FreeCAD.ParamGet("User parameter:BaseApp/Preferences/Mod/Fem/Gmsh")
     if not prefs.GetBool("UseStandardGmshLocation", True):
         path = prefs.GetString("gmshBinaryPath", "")
         if path:
-            return path
-    return shutil.which("gmsh") or "gmsh"
+            return gmsh_process.GmshCommand((path,), path)
+    choice = os.environ.get("AIRBAGFOLD_GMSH") or \
+        FreeCAD.ParamGet(PREFERENCES).GetString("Gmsh", "")
+    return gmsh_process.gmsh_command(choice or None)
 
 
-GMSH_ATTEMPTS = 6   # Debian's Gmsh 4.8.4 now and then segfaults at random on a bag outline
+GMSH_ATTEMPTS = gmsh_process.DEFAULT_ATTEMPTS
+_THREADS = re.compile(r"^General\.NumThreads\s*=.*$", re.MULTILINE)
 
 
-def run_gmsh(gmsh_obj):
-    """Run Gmsh on the object's current settings; returns the FemMesh it made."""
-    from femmesh.gmshtools import GmshTools
-    reason = "no message"
-    for attempt in range(1, GMSH_ATTEMPTS + 1):
-        tools = GmshTools(gmsh_obj)
+def run_gmsh(gmsh_obj, timeout=gmsh_process.DEFAULT_TIMEOUT):
+    """Run Gmsh on the object's current settings; returns the FemMesh it made.
+
+    FEM writes the geometry and the Gmsh script and reads the mesh back; Gmsh itself runs
+    through gmsh_process (own process group, time limit, retries), on one thread: FEM asks
+    for one per processor, and threads make the mesh differ from run to run."""
+    from femmesh.gmshtools import GmshError, GmshTools
+    command = gmsh_command()
+    tools = GmshTools(gmsh_obj)
+    try:
         try:
-            error = tools.create_mesh()
-        except RuntimeError as exc:        # FEM could not read the mesh file Gmsh should write
-            reason = str(exc)
-            FreeCAD.Console.PrintWarning(f"Gmsh run {attempt} wrote no mesh ({reason})\n")
-            continue
-        finally:
-            _remove_temporary_folder(getattr(tools, "working_dir", None))
-        fem = gmsh_obj.FemMesh
-        if fem is not None and fem.FaceCount > 0:
-            if error and error.strip():
-                FreeCAD.Console.PrintLog(f"Gmsh: {error.strip()}\n")
-            return fem
-        reason = error.strip() or "an empty mesh"
-    raise AirbagFoldError(f"Gmsh made no mesh in {GMSH_ATTEMPTS} runs: {reason}")
+            tools.update_mesh_data()
+            tools.get_tmp_file_paths()
+            tools.write_gmsh_input_files()
+        except GmshError as exc:
+            raise AirbagFoldError(f"FEM could not write the Gmsh input: {exc}") from None
+        with open(tools.temp_file_geo, encoding="utf-8") as handle:
+            script = handle.read()
+        with open(tools.temp_file_geo, "w", encoding="utf-8") as handle:
+            handle.write(_THREADS.sub("General.NumThreads = 1;", script))
+        job = gmsh_process.GmshRun(("-", tools.temp_file_geo), tools.temp_file_mesh, timeout,
+                                   GMSH_ATTEMPTS, tools.working_dir)
+        text = gmsh_process.run(command, job, on_retry=lambda k, why: FreeCAD.Console.PrintWarning(
+            f"Gmsh run {k} made no mesh ({why}); trying again\n"))
+        FreeCAD.Console.PrintLog(f"Gmsh ({command.name}): {text.strip()[-2000:]}\n")
+        tools.error = False
+        tools.read_and_set_new_mesh()
+    finally:
+        _remove_temporary_folder(getattr(tools, "working_dir", None))
+    fem = gmsh_obj.FemMesh
+    if fem is None or fem.FaceCount == 0:
+        raise AirbagFoldError(f"Gmsh ({command.name}) made an empty mesh")
+    return fem
 
 
 def _remove_temporary_folder(folder):

@@ -189,7 +189,9 @@ def test_a_gmsh_that_writes_no_mesh_is_named_and_tried_again(doc, freecad, tmp_p
         mesh = api.make_bag_mesh(bag, size=20)
         doc.recompute()
         assert "Invalid" in mesh.State and "Invalid" not in bag.State
-        assert f"Gmsh made no mesh in {GMSH_ATTEMPTS} runs" in api.error_of(mesh)
+        assert f"made no mesh in {GMSH_ATTEMPTS} runs" in api.error_of(mesh)
+        assert "killed by signal" not in api.error_of(mesh)
+        assert "exit code 139" in api.error_of(mesh)
         assert runs.read_text().count("run") == GMSH_ATTEMPTS
     finally:
         prefs.SetBool("UseStandardGmshLocation", standard)

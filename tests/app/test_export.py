@@ -8,7 +8,7 @@ import sys
 import numpy as np
 import pytest
 
-from conftest import REPO
+from conftest import FREECAD_USER_DIR, REPO
 from freecad.airbagfold import api
 from freecad.airbagfold.core.errors import AirbagFoldError
 from freecad.airbagfold.core.layered_mesh import PART_NAMES
@@ -109,7 +109,7 @@ def test_file_export_entry_point(folded, tmp_path):
 
 def test_file_export_types_registered_at_start_up(tmp_path):
     """FreeCAD runs the workbench's Init.py at start-up: each format is an export type."""
-    link = os.path.expanduser("~/.local/share/FreeCAD/Mod/AirbagFold")
+    link = os.path.join(FREECAD_USER_DIR, "Mod", "AirbagFold")
     if os.path.realpath(link) != REPO:
         pytest.fail(f"the workbench is not installed as {link}: run tools/setup.sh")
     code = ("import FreeCAD, json\n"

@@ -89,7 +89,7 @@ def test_a_bag_without_refinement_is_left_alone():
 
 def test_missing_gmsh_is_named(oblique):
     from freecad.airbagfold.core.errors import AirbagFoldError
-    with pytest.raises(AirbagFoldError, match="cannot run Gmsh as '/nonexistent/gmsh'"):
+    with pytest.raises(AirbagFoldError, match="cannot run Gmsh .* as '/nonexistent/gmsh'"):
         remesh_facets(oblique, 10.0, gmsh="/nonexistent/gmsh")
 
 

@@ -24,7 +24,6 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[2]
 ARTIFACTS = REPO / "tests" / "artifacts"
-USER_PACKAGES = Path.home() / ".local/share/FreeCAD/AdditionalPythonPackages"
 OUT_VARIABLE = "AIRBAGFOLD_GUI_OUT"
 RESULT_FILE = "result.json"
 LOG_FILE = "freecad.log"
@@ -35,11 +34,13 @@ SHOT_SIZE = (1280, 960)
 # --- driver side: pytest's interpreter ------------------------------------------------
 
 def _user_home():
+    from conftest import FREECAD_USER_DIR
+    user_packages = Path(FREECAD_USER_DIR) / "AdditionalPythonPackages"
     home = Path(tempfile.mkdtemp(prefix="airbagfold-freecad-home-"))
     (home / "Mod").mkdir()
     (home / "Mod" / "AirbagFold").symlink_to(REPO)
-    if USER_PACKAGES.is_dir():
-        (home / "AdditionalPythonPackages").symlink_to(USER_PACKAGES)
+    if user_packages.is_dir():
+        (home / "AdditionalPythonPackages").symlink_to(user_packages)
     return home
 
 

@@ -700,7 +700,7 @@ def _compact(pos, ref, el):
     return pos[used], ref[used], np.where(el >= 0, new[np.maximum(el, 0)], -1), np.flatnonzero(used)
 
 
-def coarsen(mesh, spec, check_penetration=True, gmsh="gmsh", progress=None):
+def coarsen(mesh, spec, check_penetration=True, gmsh=None, progress=None):
     """The coarsened LayeredMesh (a new object; `mesh` is not changed) and a dict of what
     was done.  Kept nodes keep their index order; removed nodes are merged into neighbours;
     relocated nodes (info["moved_nodes"]) moved along the surface and the re-mesh's new

@@ -21,7 +21,6 @@ fixed Gmsh points; so are the nodes where three facets meet and the ends of ever
 straight piece of a facet's boundary.
 """
 import os
-import subprocess
 import tempfile
 from concurrent.futures import ThreadPoolExecutor
 
@@ -30,6 +29,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
+from . import gmsh_process
 from .errors import AirbagFoldError
 from .geometry import element_normals, element_vector_areas
 from .quality import characteristic_length
@@ -42,7 +42,6 @@ PLANE_TOL = 1e-4            # mm, a facet's nodes lie this close to its plane
 CHAIN_TOL = 0.02            # mm, a boundary chain is re-cut straight where it is this straight
 STRIP_WIDTH = 0.5           # a facet narrower than this x size may be meshed as a strip
 STRIP_COS = np.cos(np.radians(30.0))   # a strip's sides run this close to its axis
-GMSH_ATTEMPTS = 3           # Debian's Gmsh 4.8.4 now and then exits without a mesh
 SCRIPT_ELEMENTS = 4000      # about this many new elements per Gmsh script (each run
                             # costs some 0.1 s to start; a later pass meshes anew only
                             # the scripts it changed)
@@ -502,8 +501,8 @@ def _read_msh22(path):
 
 
 def _run_gmsh(scripts, gmsh, cache=None):
-    """Each script's mesh (nodes, elements), Gmsh running on all of them at once; a run
-    that writes no mesh is tried again, up to GMSH_ATTEMPTS times.  `cache` (a dict)
+    """Each script's mesh (nodes, elements), Gmsh running on all of them at once (a run
+    that writes no mesh is tried again: gmsh_process.run).  `cache` (a dict)
     keeps meshes by script, so a panel that a new pass leaves as it was is not meshed
     again."""
     cache = {} if cache is None else cache
@@ -517,46 +516,29 @@ def _run_gmsh(scripts, gmsh, cache=None):
 def _run_gmsh_now(scripts, gmsh):
     """Gmsh on each script, as many at once as there are processors (the longest
     scripts first); each script's mesh (nodes, elements)."""
+    command = gmsh if isinstance(gmsh, gmsh_process.GmshCommand) else \
+        gmsh_process.gmsh_command(gmsh)
     with tempfile.TemporaryDirectory(prefix="airbagfold-remesh-") as folder:
-        files = []
+        jobs = []
         for k, script in enumerate(scripts):
             geo, msh = (os.path.join(folder, f"facets{k}.{ext}") for ext in ("geo", "msh"))
             with open(geo, "w") as handle:
                 handle.write(script)
-            files.append((geo, msh))
+            jobs.append(gmsh_process.GmshRun((geo, "-2", "-nt", "1", "-o", msh), msh))
 
         def run(k):
-            try:
-                done = subprocess.run([gmsh, files[k][0], "-2", "-nt", "1", "-o", files[k][1]],
-                                      stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                                      text=True)
-            except OSError as exc:
-                return exc
-            if done.returncode == 0 and os.path.exists(files[k][1]):
-                return _read_msh22(files[k][1])
-            return (done.stdout.strip().splitlines() or ["no message"])[-1]
+            gmsh_process.run(command, jobs[k])
+            return _read_msh22(jobs[k].output)
 
-        results, reason = [None] * len(scripts), "no message"
+        order = sorted(range(len(scripts)), key=lambda k: -len(scripts[k]))
+        results = [None] * len(scripts)
         with ThreadPoolExecutor(max_workers=os.cpu_count() or 2) as pool:
-            for _ in range(GMSH_ATTEMPTS):
-                todo = sorted((k for k, r in enumerate(results) if r is None),
-                              key=lambda k: -len(scripts[k]))
-                if not todo:
-                    break
-                for k, result in zip(todo, pool.map(run, todo)):
-                    if isinstance(result, OSError):
-                        raise AirbagFoldError(f"cannot run Gmsh as {gmsh!r} ({result}); install "
-                                              f"Gmsh or set its path in FEM's Gmsh preferences")
-                    if isinstance(result, str):
-                        reason = result
-                    else:
-                        results[k] = result
-        if any(r is None for r in results):
-            raise AirbagFoldError(f"Gmsh made no facet mesh in {GMSH_ATTEMPTS} runs: {reason}")
+            for k, result in zip(order, pool.map(run, order)):
+                results[k] = result
         return results
 
 
-def remesh_facets(mesh, size, gmsh="gmsh", short=SHORT_FACTOR, progress=None):
+def remesh_facets(mesh, size, gmsh=None, short=SHORT_FACTOR, progress=None):
     """The mesh with its refined planar facets (those holding an element whose
     characteristic length is below `short` x `size`) meshed anew at `size` mm, and a dict
     of what was done.  Other elements keep their nodes; new nodes carry the reference of

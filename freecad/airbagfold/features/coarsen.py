@@ -77,7 +77,7 @@ class Coarsen(FeatureProxy):
         base = base_mesh(obj)
         started = time.perf_counter()
         try:
-            mesh, _ = coarsen(base, self.spec(obj), gmsh=gmsh_mesher.gmsh_binary(),
+            mesh, _ = coarsen(base, self.spec(obj), gmsh=gmsh_mesher.gmsh_command(),
                               progress=stage_messages(obj.Label))
         except AirbagFoldError as exc:
             message = str(exc)
