@@ -1,7 +1,32 @@
 """Command line: ./airbagfold run PLAN.json --out DIR (from the repository root)."""
 import argparse
+import signal
 import sys
 import time
+
+
+class RunInterrupted(BaseException):
+    """A signal asked the run to stop (not an Exception: nothing on the way may keep it)."""
+
+
+def _stop_on_signals():
+    """SIGTERM, SIGINT (Ctrl-C) and SIGHUP end the run: Gmsh children are ended, the run
+    unwinds (its staging folder removed), and main() prints one line. Returns the list the
+    handler puts the signal into (a feature's execute that the signal interrupts ends in
+    FreeCAD's error state, and the list tells main that it was the signal)."""
+    from .core import gmsh_process
+    seen = []
+
+    def stop(signum, _frame):
+        first = not seen
+        seen.append(signal.Signals(signum))
+        gmsh_process.end_children()
+        if first:
+            raise RunInterrupted(signal.Signals(signum).name)
+
+    for sig in (signal.SIGTERM, signal.SIGINT, signal.SIGHUP):
+        signal.signal(sig, stop)
+    return seen
 
 
 def main(argv=None):
@@ -29,20 +54,27 @@ def main(argv=None):
             return 1
         return 0
 
-    from .freecad_env import ensure_freecad
-    ensure_freecad()
-    from .core.errors import AirbagFoldError
-    from .plan import load_plan
-    from .plan_runner import run_plan
-
+    interrupted = _stop_on_signals()
     started = time.time()
     try:
-        plan = load_plan(args.plan)
-        report = run_plan(plan, args.out, pictures=not args.no_pictures,
-                          progress=lambda m: print(f"airbagfold: {m}", file=sys.stderr))
-    except (AirbagFoldError, OSError) as exc:
-        print(f"airbagfold: error: {exc}", file=sys.stderr)
-        return 1
+        from .freecad_env import ensure_freecad
+        ensure_freecad()
+        from .core.errors import AirbagFoldError
+        from .plan import load_plan
+        from .plan_runner import run_plan
+        try:
+            plan = load_plan(args.plan)
+            report = run_plan(plan, args.out, pictures=not args.no_pictures,
+                              progress=lambda m: print(f"airbagfold: {m}", file=sys.stderr))
+        except (AirbagFoldError, OSError) as exc:
+            if not interrupted:
+                print(f"airbagfold: error: {exc}", file=sys.stderr)
+                return 1
+            raise RunInterrupted(interrupted[0].name) from None
+    except RunInterrupted:
+        print(f"airbagfold: interrupted by {interrupted[0].name}; the run's unfinished "
+              f"results were removed", file=sys.stderr)
+        return 128 + interrupted[0].value
     print(f"airbagfold: {report['plan']}: {report['nodes']} nodes, {report['elements']} "
           f"elements, area {report['area_mm2']['total'] / 1e6:.6f} m^2, "
           f"closed={report['closed']}, in {time.time() - started:.1f} s")

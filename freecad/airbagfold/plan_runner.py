@@ -1,13 +1,11 @@
 """Run a plan: build the document through the console API, recompute, write the outputs.
 
-Outputs (DIR/NAME.FCStd, a DIR/NAME.<format> deck per plan export, DIR/report.json) are
-written only when everything succeeded, each atomically, so a failed run leaves none of
-them behind.
+Outputs (DIR/NAME.FCStd, a DIR/NAME.<format> deck per plan export, DIR/report.json, the
+step pictures) are published together only when everything succeeded, so a failed run
+leaves none of them behind and a re-run replaces the earlier run's set.
 """
 import json
 import os
-import shutil
-import tempfile
 import time
 
 import FreeCAD
@@ -17,6 +15,7 @@ from .core.errors import AirbagFoldError
 from .features.base import stage_listener
 from .io.atomic import atomic_write
 from .io import formats
+from .output_folder import OutputFolder, plan_results
 from .plan import load_plan, parse_plan
 
 
@@ -96,52 +95,54 @@ def step_summary(obj):
 def run_plan(plan, out_dir, progress=_console_progress, pictures=True):
     """Run a plan (a path or an already parsed dict) into out_dir; returns the report.
 
-    With pictures, each step (flat bag, every fold) is drawn to NAME_step<k>.png."""
+    The output folder is locked and checked writable before any work; results appear
+    together when all are written (output_folder.OutputFolder). With pictures, each step
+    (flat bag, every fold) is drawn to NAME_step<k>.png."""
     if isinstance(plan, str):
         plan = load_plan(plan)
     elif "export" not in plan or "folds" not in plan:
         plan = parse_plan(plan)
-    out_dir = os.path.abspath(out_dir)
-    if os.path.exists(out_dir) and not os.path.isdir(out_dir):
-        raise AirbagFoldError(f"output folder {out_dir!r} is a file")
     name = plan["name"]
-    doc = FreeCAD.newDocument(name)
-    staging = None
-    try:
-        steps = build_document(plan, doc, progress)
-        mesh = steps[-1]
-        report = {"plan": name, "mesh_object": mesh.Name, **api.report(mesh),
-                  "steps": [step_summary(obj) for obj in steps],
-                  "check": api.check_report(mesh)}
-        os.makedirs(out_dir, exist_ok=True)
-        staging = tempfile.mkdtemp(prefix=f".{name}.", dir=out_dir)
-        doc.saveAs(os.path.join(staging, f"{name}.FCStd"))
-        outputs = [f"{name}.FCStd"]
-        for fmt in dict.fromkeys(plan["export"]):       # each format once, in plan order
-            deck = f"{name}.{fmt}"
-            options = {"title": name, **plan.get("export_options", {})}
-            formats.write(api.layered_mesh(mesh), os.path.join(staging, deck), fmt, **options)
-            outputs.append(deck)
-        with atomic_write(os.path.join(staging, "report.json"), encoding="utf-8") as handle:
-            json.dump(report, handle, indent=2)
-            handle.write("\n")
-        outputs.append("report.json")
-        if pictures:
-            from .render import render_png
-            for k, obj in enumerate(steps):
-                picture = f"{name}_step{k}.png"
-                title = f"{name}: {'flat bag' if k == 0 else f'after fold {k}'}"
-                if hasattr(obj, "CoarsenSeconds"):
-                    title = f"{name}: coarsened"
-                render_png(api.layered_mesh(obj), os.path.join(staging, picture), title,
-                           z_scale=5.0 if k else 1.0)
-                outputs.append(picture)
-            progress(f"drew {len(steps)} pictures")
-        for item in outputs:
-            os.replace(os.path.join(staging, item), os.path.join(out_dir, item))
-        progress("wrote " + ", ".join(os.path.join(out_dir, item) for item in outputs))
-        return report
-    finally:
-        FreeCAD.closeDocument(doc.Name)
-        if staging:
-            shutil.rmtree(staging, ignore_errors=True)
+    owns = plan_results(name, formats.FORMATS)
+    with OutputFolder(out_dir, name, owns) as out:
+        doc = FreeCAD.newDocument(name)
+        try:
+            steps = build_document(plan, doc, progress)
+            mesh = steps[-1]
+            report = {"plan": name, "mesh_object": mesh.Name, **api.report(mesh),
+                      "steps": [step_summary(obj) for obj in steps],
+                      "check": api.check_report(mesh)}
+            outputs = _write_results(plan, doc, steps, report, out.staging, pictures, progress)
+        finally:
+            FreeCAD.closeDocument(doc.Name)
+        out.commit(outputs)
+    progress("wrote " + ", ".join(os.path.join(out.path, item) for item in outputs))
+    return report
+
+
+def _write_results(plan, doc, steps, report, folder, pictures, progress):
+    """Every result file of the run into `folder`; returns their names."""
+    name, mesh = plan["name"], steps[-1]
+    doc.saveAs(os.path.join(folder, f"{name}.FCStd"))
+    outputs = [f"{name}.FCStd"]
+    for fmt in dict.fromkeys(plan["export"]):       # each format once, in plan order
+        deck = f"{name}.{fmt}"
+        options = {"title": name, **plan.get("export_options", {})}
+        formats.write(api.layered_mesh(mesh), os.path.join(folder, deck), fmt, **options)
+        outputs.append(deck)
+    with atomic_write(os.path.join(folder, "report.json"), encoding="utf-8") as handle:
+        json.dump(report, handle, indent=2)
+        handle.write("\n")
+    outputs.append("report.json")
+    if pictures:
+        from .render import render_png
+        for k, obj in enumerate(steps):
+            picture = f"{name}_step{k}.png"
+            title = f"{name}: {'flat bag' if k == 0 else f'after fold {k}'}"
+            if hasattr(obj, "CoarsenSeconds"):
+                title = f"{name}: coarsened"
+            render_png(api.layered_mesh(obj), os.path.join(folder, picture), title,
+                       z_scale=5.0 if k else 1.0)
+            outputs.append(picture)
+        progress(f"drew {len(steps)} pictures")
+    return outputs

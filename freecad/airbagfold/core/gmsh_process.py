@@ -11,6 +11,8 @@ Two Gmshes are known: PyPI's wheel (`gmsh`, libgmsh with its Python API, run thr
 Python interpreter) and the system's (Debian's `gmsh` 4.8.4 executable). A path names
 any other executable.
 """
+import ctypes
+import ctypes.util
 import glob
 import importlib.util
 import os
@@ -135,7 +137,7 @@ def _run_once(command, job):
         child = subprocess.Popen(command.argv + tuple(job.args), cwd=job.cwd,
                                  env=command.environment(), stdout=subprocess.PIPE,
                                  stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
-                                 start_new_session=True)
+                                 start_new_session=True, preexec_fn=_die_with_parent)
     except OSError as exc:
         raise AirbagFoldError(f"cannot run Gmsh ({command.name}) as {command.argv[0]!r}: "
                               f"{exc.strerror}") from exc
@@ -154,6 +156,24 @@ def _run_once(command, job):
         with _children_lock:
             _children.discard(child)
     return child.returncode, output.decode("utf-8", "replace")
+
+
+def _load_prctl():
+    try:
+        return ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6", use_errno=True).prctl
+    except (OSError, AttributeError):
+        return None
+
+
+_PRCTL = _load_prctl() if sys.platform.startswith("linux") else None
+_PR_SET_PDEATHSIG = 1
+
+
+def _die_with_parent():
+    """In the child before exec: the kernel sends it SIGKILL when the process that started
+    it dies (a run killed by SIGKILL has no chance to end its children)."""
+    if _PRCTL is not None:
+        _PRCTL(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
 
 
 def _end(child):
