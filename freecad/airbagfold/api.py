@@ -18,6 +18,7 @@ from . import outline_sketch
 from .core.errors import AirbagFoldError
 from .core.report import mesh_report
 from .features.bag import DEFAULT_GAP, Bag
+from .core.limits import DEFAULT_ELEMENT_LIMIT
 from .features.bag_mesh import DEFAULT_SIZE, ELEMENT_TYPES, BagMesh
 from .features.base import LayeredMeshStore
 from .features import fold_line
@@ -26,14 +27,16 @@ from .features.coarsen import Coarsen
 from .features.check import Check, stored_report
 from .core.check import CheckSpec, check_mesh
 from .core.coarsen import DEFAULT_BEND_ROWS, DEFAULT_TOLERANCE
-from .core.quality import FABRIC_E, FABRIC_NU, FABRIC_RHO
+from .core import quality_limits
+from .core.quality import FABRIC_E, FABRIC_NU, FABRIC_RHO, time_step
+from .core.quality_limits import ResultLimits
 from .core.fold import DEFAULT_BEND_RESOLUTION, DEFAULT_CLEARANCE, SENSES, SIDES
 from .gmsh_mesher import gmsh_source_property
 from .io import formats as export_formats
 
 __all__ = ["disc_outline", "rectangle_outline", "polygon_outline", "outline_from_file",
            "make_bag", "make_bag_mesh", "add_fold", "add_coarsen", "make_check", "check_report",
-           "layered_mesh", "report", "check", "export_lsdyna",
+           "layered_mesh", "report", "check", "result_warnings", "export_lsdyna",
            "export", "AirbagFoldError"]
 
 
@@ -93,8 +96,12 @@ def make_bag(outline, bottom_outline=None, gap=DEFAULT_GAP, name="Bag"):
     return obj
 
 
-def make_bag_mesh(bag, size=DEFAULT_SIZE, elements="quad", name="BagMesh"):
-    """BagMesh feature: Gmsh shell mesh of `bag`, element size in mm, 'quad' or 'tria'."""
+def make_bag_mesh(bag, size=DEFAULT_SIZE, elements="quad", name="BagMesh",
+                  max_elements=DEFAULT_ELEMENT_LIMIT):
+    """BagMesh feature: Gmsh shell mesh of `bag`, element size in mm, 'quad' or 'tria'.
+
+    max_elements: a mesh estimated to have more elements is refused before Gmsh runs
+    (0: no limit)."""
     import ObjectsFem
     if bag is None or not isinstance(getattr(bag, "Proxy", None), Bag):
         raise AirbagFoldError(f"bag must be a Bag object, got {bag!r}")
@@ -103,11 +110,14 @@ def make_bag_mesh(bag, size=DEFAULT_SIZE, elements="quad", name="BagMesh"):
                               f"got {elements!r}")
     if not float(size) > 0:
         raise AirbagFoldError(f"size must be greater than 0 mm, got {size}")
+    if isinstance(max_elements, bool) or not isinstance(max_elements, int) or max_elements < 0:
+        raise AirbagFoldError(f"max_elements must be a whole number >= 0, got {max_elements!r}")
     obj = ObjectsFem.makeMeshGmsh(bag.Document, name)
     BagMesh(obj)
     setattr(obj, gmsh_source_property(obj), bag)
     obj.ElementSize = float(size)
     obj.ElementType = elements
+    obj.ElementLimit = max_elements
     _view_provider(obj, "BagMesh")
     return obj
 
@@ -282,6 +292,26 @@ def check(obj):
     if layered_mesh(obj) is None:
         raise AirbagFoldError(f"{obj.Label}: has no mesh yet (recompute the document)")
     return obj
+
+
+def flat_bag(obj):
+    """The BagMesh a mesh feature is folded from (the object itself for a BagMesh)."""
+    for item in [obj] + list(obj.OutListRecursive):
+        if isinstance(getattr(item, "Proxy", None), BagMesh):
+            return item
+    raise AirbagFoldError(f"{obj.Label}: no BagMesh upstream")
+
+
+def result_warnings(obj, figures=None, limits=ResultLimits()):
+    """The quality limits the object's mesh exceeds, one dict per limit (what, how much,
+    where, a message), judged against its flat bag's least time step; `figures`: its
+    check_report, if computed already. An empty list: within every limit."""
+    check(obj)
+    flat = layered_mesh(flat_bag(obj))
+    dt_flat = float(time_step(flat.positions, flat.elements, limits.E, limits.rho,
+                              limits.nu).min())
+    figures = figures or check_report(obj, E=limits.E, rho=limits.rho, nu=limits.nu)
+    return quality_limits.result_warnings(layered_mesh(obj), figures, dt_flat, limits)
 
 
 def report(obj):

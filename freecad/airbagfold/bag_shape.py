@@ -4,6 +4,7 @@ import FreeCAD
 import Part
 
 from .core.errors import AirbagFoldError
+from .core.limits import check_extent
 from .core.outline import self_intersections, signed_area
 
 PLANAR_TOLERANCE = 1e-6   # mm
@@ -23,6 +24,7 @@ def outline_wire(sketch):
             f"sketch '{label}' is not parallel to the XY plane "
             f"(its normal is ({normal.x:.3g}, {normal.y:.3g}, {normal.z:.3g}))")
     box = shape.BoundBox
+    check_extent(max(box.XLength, box.YLength), f"sketch '{label}'")
     if box.ZLength > PLANAR_TOLERANCE:
         raise AirbagFoldError(
             f"sketch '{label}' is not planar: its geometry spans {box.ZLength:.3g} mm in Z")

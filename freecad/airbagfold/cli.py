@@ -38,6 +38,9 @@ def main(argv=None):
     run.add_argument("--out", required=True, help="output folder (created if missing)")
     run.add_argument("--no-pictures", action="store_true",
                      help="do not draw the PNG picture of each step")
+    run.add_argument("--strict", action="store_true",
+                     help="exit with status 3 when the result exceeds a quality limit (the "
+                          "results are written all the same)")
     table = sub.add_parser("paper-table",
                            help="print a run's areas beside the paper's case study")
     table.add_argument("report", help="report.json written by 'run'")
@@ -78,6 +81,11 @@ def main(argv=None):
     print(f"airbagfold: {report['plan']}: {report['nodes']} nodes, {report['elements']} "
           f"elements, area {report['area_mm2']['total'] / 1e6:.6f} m^2, "
           f"closed={report['closed']}, in {time.time() - started:.1f} s")
+    if report["warnings"]:
+        print(f"airbagfold: {len(report['warnings'])} quality limits exceeded (see the warnings "
+              "above and report.json)" + ("; failing (--strict)" if args.strict else ""),
+              file=sys.stderr)
+        return 3 if args.strict else 0
     return 0
 
 

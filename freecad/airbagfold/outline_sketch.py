@@ -6,7 +6,8 @@ import Part
 import Sketcher
 
 from .core.errors import AirbagFoldError
-from .core.outline import self_intersections, signed_area
+from .core.limits import check_extent
+from .core.outline import repeated_points, self_intersections, signed_area
 
 V = FreeCAD.Vector
 
@@ -21,6 +22,7 @@ def disc_sketch(doc, diameter, name="Outline"):
     """A circle of the given diameter (mm) centred on the origin."""
     if not diameter > 0:
         raise AirbagFoldError(f"disc diameter must be greater than 0 mm, got {diameter:g}")
+    check_extent(diameter, f"a disc of diameter {diameter:g} mm")
     sketch = _new_sketch(doc, name)
     sketch.addGeometry(Part.Circle(V(0, 0, 0), V(0, 0, 1), diameter / 2.0), False)
     sketch.addConstraint(Sketcher.Constraint("Coincident", 0, 3, -1, 1))
@@ -35,6 +37,13 @@ def polygon_sketch(doc, points, name="Outline"):
         pts = pts[:-1]
     if len(pts) < 3:
         raise AirbagFoldError(f"a polygon outline needs at least 3 points, got {len(pts)}")
+    box = [max(c) - min(c) for c in zip(*pts)]
+    check_extent(max(box), "the polygon outline")
+    repeats = repeated_points(pts)
+    if repeats:
+        i, j = repeats[0]
+        raise AirbagFoldError(f"the polygon outline repeats a point: point {j} {pts[j]} is "
+                              f"point {i} {pts[i]} (points count from 0)")
     hits = self_intersections(pts)
     if hits:
         i, j = hits[0]
@@ -58,6 +67,7 @@ def rectangle_sketch(doc, width, height, name="Outline"):
     for key, value in (("width", width), ("height", height)):
         if not value > 0:
             raise AirbagFoldError(f"rectangle {key} must be greater than 0 mm, got {value:g}")
+        check_extent(value, f"a rectangle of {key} {value:g} mm")
     w, h = width / 2.0, height / 2.0
     return polygon_sketch(doc, [(-w, -h), (w, -h), (w, h), (-w, h)], name=name)
 

@@ -9,6 +9,7 @@ import os
 import re
 
 from .core.errors import AirbagFoldError
+from .core.limits import DEFAULT_ELEMENT_LIMIT
 from .io.options import ExportOptions
 
 DEFAULT_GAP = 0.4            # mm
@@ -43,6 +44,12 @@ def _number(value, where, positive=False):
         raise PlanError(f"{where}: expected a finite number, got {value}")
     if positive and value <= 0:
         raise PlanError(f"{where}: must be greater than 0, got {value:g}")
+    return value
+
+
+def _whole(value, where):
+    if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+        raise PlanError(f"{where}: expected a whole number >= 0, got {json.dumps(value)}")
     return value
 
 
@@ -151,7 +158,8 @@ def parse_plan(data, base_dir="."):
                         "(letters, digits, '_', '.', '-')")
     bag = _keys(data["bag"], "plan.bag", required=("outline",),
                 optional=("bottom_outline", "gap"))
-    mesh = _keys(data["mesh"], "plan.mesh", required=("size",), optional=("elements",))
+    mesh = _keys(data["mesh"], "plan.mesh", required=("size",),
+                 optional=("elements", "max_elements"))
     plan = {
         "name": name,
         "bag": {"outline": _outline(bag["outline"], "plan.bag.outline", base_dir),
@@ -160,7 +168,9 @@ def parse_plan(data, base_dir="."):
                 "gap": _number(bag.get("gap", DEFAULT_GAP), "plan.bag.gap", True)},
         "mesh": {"size": _number(mesh["size"], "plan.mesh.size", True),
                  "elements": _string(mesh.get("elements", DEFAULT_ELEMENTS),
-                                     "plan.mesh.elements", ELEMENT_TYPES)},
+                                     "plan.mesh.elements", ELEMENT_TYPES),
+                 "max_elements": _whole(mesh.get("max_elements", DEFAULT_ELEMENT_LIMIT),
+                                        "plan.mesh.max_elements")},
     }
     folds = data.get("folds", [])
     if not isinstance(folds, list):

@@ -50,7 +50,8 @@ def build_document(plan, doc, progress=_console_progress):
     bottom = (_outline(bag_spec["bottom_outline"], doc, "BottomOutline")
               if bag_spec["bottom_outline"] else None)
     bag = api.make_bag(top, bottom, gap=bag_spec["gap"])
-    mesh = api.make_bag_mesh(bag, size=plan["mesh"]["size"], elements=plan["mesh"]["elements"])
+    mesh = api.make_bag_mesh(bag, size=plan["mesh"]["size"], elements=plan["mesh"]["elements"],
+                             max_elements=plan["mesh"]["max_elements"])
     steps = [mesh]
     for i, fold in enumerate(plan["folds"]):
         options = {k: fold[k] for k in ("bend_resolution", "clearance", "relax") if k in fold}
@@ -109,9 +110,13 @@ def run_plan(plan, out_dir, progress=_console_progress, pictures=True):
         try:
             steps = build_document(plan, doc, progress)
             mesh = steps[-1]
+            check = api.check_report(mesh)
+            warnings = api.result_warnings(mesh, check)
+            for warning in warnings:
+                progress(f"warning: {warning['message']}")
             report = {"plan": name, "mesh_object": mesh.Name, **api.report(mesh),
                       "steps": [step_summary(obj) for obj in steps],
-                      "check": api.check_report(mesh)}
+                      "check": check, "warnings": warnings}
             outputs = _write_results(plan, doc, steps, report, out.staging, pictures, progress)
         finally:
             FreeCAD.closeDocument(doc.Name)

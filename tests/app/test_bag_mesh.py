@@ -211,3 +211,16 @@ def test_meshing_leaves_no_temporary_folder(doc):
     doc.recompute()
     assert mesh.FemMesh.FaceCount > 0
     assert set(glob.glob(os.path.join(tempfile.gettempdir(), "fcfem_*"))) - before == set()
+
+
+@pytest.mark.parametrize("elements", ["quad", "tria"])
+def test_the_element_estimate_that_guards_gmsh_is_close(doc, elements):
+    """The count the limit is judged on (estimated before Gmsh runs) is within 15 % of what
+    Gmsh makes, so that the limit means what it says."""
+    from freecad.airbagfold.core.limits import estimated_elements
+    bag = api.make_bag(api.polygon_outline([(0, 0), (300, 0), (300, 120), (80, 200)], doc=doc))
+    mesh = api.make_bag_mesh(bag, size=8, elements=elements)
+    doc.recompute()
+    estimate = estimated_elements(bag.Shape.Area, bag.Outline.Shape.Length, 8.0, elements)
+    assert abs(estimate - mesh.ElementCount) < 0.15 * mesh.ElementCount, (estimate,
+                                                                          mesh.ElementCount)

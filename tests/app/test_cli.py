@@ -66,6 +66,22 @@ BASE = {"name": "bad", "bag": {"outline": {"disc": {"diameter": 300}}}, "mesh": 
     ({"meshing": {}}, "plan: unknown key 'meshing'"),
     ({"mesh": {"size": -5}}, "plan.mesh.size: must be greater than 0, got -5"),
     ({"mesh": {"size": 400}}, "ElementSize 400 mm is larger than the bag (300 mm across)"),
+    ({"mesh": {"size": 0.1}}, "BagMesh: ElementSize 0.1 mm gives about 16,"),
+    ({"mesh": {"size": 0.1}}, "elements, above the limit of 2,000,000 (raise ElementLimit, "
+                              "or the plan's mesh.max_elements"),
+    ({"mesh": {"size": 10, "max_elements": 500}},
+     "ElementSize 10 mm gives about 1,73"),
+    ({"mesh": {"size": 10, "max_elements": -1}},
+     "plan.mesh.max_elements: expected a whole number >= 0, got -1"),
+    ({"bag": {"outline": {"disc": {"diameter": 300}}, "gap": 1e6}},
+     "Bag: Gap 1e+06 mm is too large for the bag: at most 5 % of its smaller extent (300 mm), "
+     "15 mm"),
+    ({"bag": {"outline": {"disc": {"diameter": 1e12}}}},
+     "a disc of diameter 1e+12 mm is 1e+12 mm across; an airbag outline is at most 10000 mm "
+     "across"),
+    ({"bag": {"outline": {"polygon": {"points": [[0, 0], [100, 0], [100, 0], [100, 80],
+                                                 [0, 80]]}}}},
+     "the polygon outline repeats a point: point 2 (100.0, 0.0) is point 1 (100.0, 0.0)"),
     ({"bag": {"outline": {"sketch": {"file": "missing.FCStd"}}}},
      "file 'missing.FCStd' not found"),
     ({"folds": [{"point": [500, 0], "direction": [0, 1], "width": 4, "side": "right",

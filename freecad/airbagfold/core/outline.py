@@ -1,5 +1,15 @@
-"""Closed planar outlines as polygons: signed area and self-intersection."""
+"""Closed planar outlines as polygons: repeated points, signed area and self-intersection."""
 import numpy as np
+
+def repeated_points(points, tolerance=1e-9):
+    """Index pairs (i, j), i < j, of polygon points that coincide (to tolerance x extent)."""
+    p = np.asarray(points, dtype=np.float64)[:, :2]
+    scale = max(float(np.ptp(p, axis=0).max()), 1e-12)
+    order = np.lexsort((p[:, 1], p[:, 0]))
+    q = p[order]
+    same = np.all(np.abs(np.diff(q, axis=0)) <= tolerance * scale, axis=1)
+    return sorted((int(min(order[k], order[k + 1])), int(max(order[k], order[k + 1])))
+                  for k in np.nonzero(same)[0])
 
 
 def signed_area(points):

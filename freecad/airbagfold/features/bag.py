@@ -3,6 +3,7 @@ import FreeCAD
 
 from .. import bag_shape
 from ..core.errors import AirbagFoldError
+from ..core.limits import check_gap
 from .base import FeatureProxy, add_property
 
 DEFAULT_GAP = 0.4  # mm
@@ -30,6 +31,10 @@ class Bag(FeatureProxy):
             raise AirbagFoldError(f"{obj.Label}: Gap must be greater than 0 mm, got {gap:g} mm")
         top = bag_shape.outline_wire(obj.Outline)
         bottom = bag_shape.outline_wire(obj.BottomOutline) if obj.BottomOutline else top
+        try:
+            check_gap(gap, min(bag_shape.wire_extent(top), bag_shape.wire_extent(bottom)))
+        except AirbagFoldError as exc:
+            raise AirbagFoldError(f"{obj.Label}: {exc}") from None
         shell = bag_shape.bag_shell(top, bottom, gap)
         obj.Shape = shell
         obj.FabricArea = shell.Area

@@ -8,6 +8,7 @@ from .. import gmsh_mesher
 from ..core.bag_assembly import assemble_bag
 from ..core.errors import AirbagFoldError
 from ..core.geometry import element_areas
+from ..core.limits import DEFAULT_ELEMENT_LIMIT, estimated_elements
 from ..femmesh_convert import femmesh_faces, to_femmesh
 from .base import FeatureProxy, LayeredMeshStore, add_property
 
@@ -29,6 +30,9 @@ class BagMesh(FeatureProxy):
             obj.ElementType = ELEMENT_TYPES
             obj.ElementType = "quad"
         LayeredMeshStore.add_property(obj)
+        add_property(obj, "App::PropertyInteger", "ElementLimit", "Airbag Fold",
+                     "Largest element count to mesh (the count is estimated from the bag's "
+                     "area before Gmsh runs); 0: no limit", DEFAULT_ELEMENT_LIMIT)
         add_property(obj, "App::PropertyInteger", "NodeCount", "Result", "Nodes",
                      read_only=True)
         add_property(obj, "App::PropertyInteger", "ElementCount", "Result", "Shell elements",
@@ -57,6 +61,13 @@ class BagMesh(FeatureProxy):
         if size > extent:
             raise AirbagFoldError(f"{obj.Label}: ElementSize {size:g} mm is larger than the "
                                   f"bag ({extent:g} mm across)")
+        estimate = estimated_elements(bag.Shape.Area, bag.Outline.Shape.Length, size,
+                                      obj.ElementType)
+        if obj.ElementLimit and estimate > obj.ElementLimit:
+            raise AirbagFoldError(
+                f"{obj.Label}: ElementSize {size:g} mm gives about {estimate:,.0f} elements, "
+                f"above the limit of {obj.ElementLimit:,} (raise ElementLimit, or the plan's "
+                "mesh.max_elements, to mesh it anyway)")
         gap = float(bag.Gap.Value)
         quads = obj.ElementType == "quad"
         gmsh_mesher.configure(obj, size, quads)
