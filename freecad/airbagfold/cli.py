@@ -1,5 +1,6 @@
 """Command line: ./airbagfold run PLAN.json --out DIR (from the repository root)."""
 import argparse
+import os
 import signal
 import sys
 import time
@@ -38,6 +39,9 @@ def main(argv=None):
     run.add_argument("--out", required=True, help="output folder (created if missing)")
     run.add_argument("--no-pictures", action="store_true",
                      help="do not draw the PNG picture of each step")
+    run.add_argument("--gmsh", metavar="GMSH",
+                     help="the Gmsh to mesh with: pypi (default), system (Debian's) or the "
+                          "path of a Gmsh executable")
     run.add_argument("--strict", action="store_true",
                      help="exit with status 3 when the result exceeds a quality limit (the "
                           "results are written all the same)")
@@ -58,6 +62,8 @@ def main(argv=None):
         return 0
 
     interrupted = _stop_on_signals()
+    if args.gmsh:
+        os.environ["AIRBAGFOLD_GMSH"] = args.gmsh      # read by gmsh_mesher.gmsh_command
     started = time.time()
     try:
         from .freecad_env import ensure_freecad
@@ -66,6 +72,9 @@ def main(argv=None):
         from .plan import load_plan
         from .plan_runner import run_plan
         try:
+            if args.gmsh:
+                from .core.gmsh_process import gmsh_command
+                gmsh_command(args.gmsh)                # an unknown choice fails now
             plan = load_plan(args.plan)
             report = run_plan(plan, args.out, pictures=not args.no_pictures,
                               progress=lambda m: print(f"airbagfold: {m}", file=sys.stderr))

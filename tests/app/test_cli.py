@@ -141,3 +141,49 @@ def test_paper_table_prints_the_comparison_and_refuses_bad_reports(tmp_path):
     bad.write_text('{"steps": ')
     result = run_cli(["paper-table", str(bad)], tmp_path)
     assert result.returncode == 1 and "cannot read" in result.stderr
+
+
+@pytest.mark.parametrize("gmsh", ["pypi", "system"])
+def test_the_same_plan_gives_byte_identical_decks(tmp_path, gmsh):
+    """The demo plan run twice on this machine writes the same deck, byte for byte, with
+    either Gmsh (one thread each; the seeds are Gmsh's fixed defaults)."""
+    decks = []
+    for k in range(2):
+        out = tmp_path / f"out{k}"
+        result = run_cli(["run", os.path.join(REPO, "examples", "paper_case_study.json"),
+                          "--out", str(out), "--no-pictures", "--gmsh", gmsh], tmp_path)
+        assert result.returncode == 0, result.stderr
+        decks.append((out / "paper_case_study.k").read_bytes())
+    assert decks[0] == decks[1]
+
+
+def test_quality_limits_warn_and_strict_fails(tmp_path):
+    """A result beyond a quality limit is written, with a warning per limit (what, how much,
+    where) on the console and in report.json; --strict makes the run fail; a flat bag is
+    within every limit."""
+    out = tmp_path / "folded"
+    result = run_cli(["run", os.path.join(REPO, "examples", "paper_case_study.json"),
+                      "--out", str(out), "--no-pictures", "--strict"], tmp_path)
+    assert result.returncode == 3, result.stderr
+    assert re.search(r"warning: transient bend fabric stretched by [\d.]+ % \(limit 30 %\) at "
+                     r"\(-?[\d.]+, -?[\d.]+, -?[\d.]+\) mm", result.stderr), result.stderr
+    assert "quality limits exceeded (see the warnings above and report.json); failing " \
+           "(--strict)" in result.stderr
+    report = json.loads((out / "report.json").read_text())
+    limits = {w["limit"] for w in report["warnings"]}
+    assert "strain_percent.transient bend" in limits
+    assert all(abs(w["value"]) > abs(w["allowed"]) for w in report["warnings"])
+    assert (out / "paper_case_study.k").is_file()
+    flat = tmp_path / "flat"
+    result = run_cli(["run", os.path.join(REPO, "examples", "seed_disc.json"), "--out",
+                      str(flat), "--no-pictures", "--strict"], tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert "warning" not in result.stderr
+    assert json.loads((flat / "report.json").read_text())["warnings"] == []
+
+
+def test_an_unknown_gmsh_is_named(tmp_path):
+    result = run_cli(["run", write_plan(tmp_path, {**BASE, "name": "g"}), "--out",
+                      str(tmp_path / "out"), "--gmsh", "newest"], tmp_path)
+    assert result.returncode == 1
+    assert "unknown Gmsh 'newest': choose one of pypi, system" in result.stderr
