@@ -36,7 +36,8 @@ from .io import formats as export_formats
 
 __all__ = ["disc_outline", "rectangle_outline", "polygon_outline", "outline_from_file",
            "make_bag", "make_bag_mesh", "add_fold", "add_coarsen", "make_check", "check_report",
-           "layered_mesh", "report", "check", "result_warnings", "export_lsdyna",
+           "layered_mesh", "report", "check", "result_warnings", "solver_readiness",
+           "export_lsdyna",
            "export", "AirbagFoldError"]
 
 
@@ -302,16 +303,29 @@ def flat_bag(obj):
     raise AirbagFoldError(f"{obj.Label}: no BagMesh upstream")
 
 
+def _flat_time_step(obj, limits):
+    flat = layered_mesh(flat_bag(obj))
+    return float(time_step(flat.positions, flat.elements, limits.E, limits.rho,
+                           limits.nu).min())
+
+
+def solver_readiness(obj, limits=ResultLimits()):
+    """Time-step figures of the object's mesh against its flat bag's least time step
+    (flat_time_step_s, min_time_step_s and its element, elements_below_flat and
+    added_mass_percent: what mass scaling to the flat bag's time step would add)."""
+    check(obj)
+    return quality_limits.solver_readiness(layered_mesh(obj), _flat_time_step(obj, limits),
+                                           limits)
+
+
 def result_warnings(obj, figures=None, limits=ResultLimits()):
     """The quality limits the object's mesh exceeds, one dict per limit (what, how much,
     where, a message), judged against its flat bag's least time step; `figures`: its
     check_report, if computed already. An empty list: within every limit."""
     check(obj)
-    flat = layered_mesh(flat_bag(obj))
-    dt_flat = float(time_step(flat.positions, flat.elements, limits.E, limits.rho,
-                              limits.nu).min())
     figures = figures or check_report(obj, E=limits.E, rho=limits.rho, nu=limits.nu)
-    return quality_limits.result_warnings(layered_mesh(obj), figures, dt_flat, limits)
+    return quality_limits.result_warnings(layered_mesh(obj), figures,
+                                          _flat_time_step(obj, limits), limits)
 
 
 def report(obj):

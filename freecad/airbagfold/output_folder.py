@@ -149,6 +149,6 @@ def finish_dead_runs(folder):
 def plan_results(name, formats):
     """Predicate: is a file name one of plan `name`'s results (its document, a deck of one
     of `formats`, a step picture, the report)?"""
-    pattern = re.compile(re.escape(name) + r"(\.FCStd|_step\d+\.png|\.(" +
+    pattern = re.compile(re.escape(name) + r"(\.FCStd|_step\d+(_strain)?\.png|\.(" +
                          "|".join(re.escape(f) for f in formats) + r"))|report\.json")
     return lambda item: pattern.fullmatch(item) is not None

@@ -23,6 +23,26 @@ def comparison_table(report):
              f"{'':<24}{'m^2':>14}{'m^2':>14}{'%':>12}"]
     for name, a, b in rows:
         lines.append(f"{name:<24}{a:>14.6f}{b:>14.6f}{_change(a, b):>12.4f}")
+    fidelity = report.get("fidelity")
+    if fidelity:
+        shares = fidelity["fabric_area_share_percent"]
+        lines += ["", "fabric kept (this run; the paper gives area and inflated volume only)",
+                  f"  largest edge stretch        {fidelity['stretch_max_percent']:10.2f} %",
+                  f"  99th percentile |strain|    {fidelity['abs_p99_percent']:10.2f} %",
+                  f"  fabric with an edge > 1 %   {shares['over_1_percent']:10.2f} % of the area",
+                  f"  fabric with an edge > 5 %   {shares['over_5_percent']:10.2f} % of the area",
+                  f"  fabric stretched > 1 %      {shares['stretched_over_1_percent']:10.2f} % "
+                  "of the area",
+                  f"  element area change p99     "
+                  f"{fidelity['element_area_change_p99_percent']:10.2f} %"]
+    ready = report.get("solver_readiness")
+    if ready:
+        lines += ["", "solver readiness (this run)",
+                  f"  least shell time step       {ready['min_time_step_s']:10.3g} s "
+                  f"(flat bag {ready['flat_time_step_s']:.3g} s)",
+                  f"  elements below the flat's   {ready['elements_below_flat']:10d}",
+                  f"  mass scaling to it adds     {ready['added_mass_percent']:10.4f} % "
+                  "of the mass"]
     lines.append("")
     lines.append(f"{'step':<24}{'area m^2':>14}{'change %':>14}{'layers':>8}"
                  f"{'extent x y z mm':>26}")

@@ -116,7 +116,8 @@ def run_plan(plan, out_dir, progress=_console_progress, pictures=True):
                 progress(f"warning: {warning['message']}")
             report = {"plan": name, "mesh_object": mesh.Name, **api.report(mesh),
                       "steps": [step_summary(obj) for obj in steps],
-                      "check": check, "warnings": warnings}
+                      "check": check, "solver_readiness": api.solver_readiness(mesh),
+                      "warnings": warnings}
             outputs = _write_results(plan, doc, steps, report, out.staging, pictures, progress)
         finally:
             FreeCAD.closeDocument(doc.Name)
@@ -149,5 +150,10 @@ def _write_results(plan, doc, steps, report, folder, pictures, progress):
             render_png(api.layered_mesh(obj), os.path.join(folder, picture), title,
                        z_scale=5.0 if k else 1.0)
             outputs.append(picture)
-        progress(f"drew {len(steps)} pictures")
+            if k:                                    # the flat bag is unstrained
+                picture = f"{name}_step{k}_strain.png"
+                render_png(api.layered_mesh(obj), os.path.join(folder, picture),
+                           title + ", strain", z_scale=5.0, colour_by="strain")
+                outputs.append(picture)
+        progress(f"drew {len(outputs) - len(plan['export']) - 2} pictures")
     return outputs

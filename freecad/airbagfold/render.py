@@ -7,6 +7,7 @@ exaggerated (the caption says by how much).
 """
 import numpy as np
 
+from .core.fidelity import signed_edge_strain
 from .core.geometry import element_normals
 from .core.layered_mesh import (KIND_BEND, KIND_TRANSIENT, KIND_TRANSIENT_BEND, PART_BOTTOM,
                                PART_RIM, PART_TOP)
@@ -25,9 +26,25 @@ def _view_basis(elevation_deg, azimuth_deg):
     return right, up, towards_viewer
 
 
+STRAIN_RANGE = 10.0       # percent: the strain picture's colour scale saturates here
+
+
+def element_signed_strain(mesh):
+    """Per element, the signed strain (percent) of its edge strained most either way."""
+    strain, _, owner, inverse = signed_edge_strain(mesh)
+    per_half = strain[inverse]
+    top = np.full(mesh.n_elements, -np.inf)
+    low = np.full(mesh.n_elements, np.inf)
+    np.maximum.at(top, owner, per_half)
+    np.minimum.at(low, owner, per_half)
+    return 100.0 * np.where(top >= -low, top, low)
+
+
 def render_png(mesh, path, title="", elevation=35.0, azimuth=-60.0, z_scale=1.0,
-               size_px=(1200, 900), edges=True):
-    """Write a shaded picture of the mesh to `path` (PNG)."""
+               size_px=(1200, 900), edges=True, colour_by="kind"):
+    """Write a shaded picture of the mesh to `path` (PNG); colour_by 'kind' (parts, bends
+    and transient patches) or 'strain' (signed edge strain: blue compression, red
+    stretch, saturating at +-STRAIN_RANGE %)."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -51,6 +68,12 @@ def render_png(mesh, path, title="", elevation=35.0, azimuth=-60.0, z_scale=1.0,
     base[tr] = 0.8 * base[tr] + 0.2 * np.array(TRANSIENT_TINT)
     tb = mesh.kind == KIND_TRANSIENT_BEND       # where a bend crosses a connector
     base[tb] = 0.4 * base[tb] + 0.6 * np.array(TRANSIENT_TINT)
+    if colour_by == "strain":
+        from matplotlib import colormaps
+        strain = element_signed_strain(mesh)
+        scale = colormaps["coolwarm"]
+        base = scale(0.5 + 0.5 * np.clip(strain / STRAIN_RANGE, -1.0, 1.0))[:, :3]
+        shade = 0.75 + 0.25 * shade          # keep the strain colours readable
     colours = np.clip(base * shade[:, None], 0, 1)
     order = np.argsort(depth)
 
@@ -68,8 +91,13 @@ def render_png(mesh, path, title="", elevation=35.0, azimuth=-60.0, z_scale=1.0,
     ax.axis("off")
     caption = title + (f"   (heights x{z_scale:g})" if z_scale != 1 else "")
     fig.text(0.02, 0.95, caption, fontsize=13)
-    fig.text(0.02, 0.925, "top panel, bottom panel, rim; bends orange, transient patches "
-             "yellow", fontsize=9, color=(0.3, 0.3, 0.3))
+    if colour_by == "strain":
+        legend = (f"signed edge strain: blue compression, red stretch, full colour at "
+                  f"{STRAIN_RANGE:g} %; stretch up to {max(strain.max(), 0):.1f} %, "
+                  f"compression down to {min(strain.min(), 0):.1f} %")
+    else:
+        legend = "top panel, bottom panel, rim; bends orange, transient patches yellow"
+    fig.text(0.02, 0.925, legend, fontsize=9, color=(0.3, 0.3, 0.3))
     fig.savefig(path, dpi=dpi)
     plt.close(fig)
     return path

@@ -178,11 +178,14 @@ def test_a_rerun_with_fewer_steps_leaves_only_its_own_results(tmp_path):
     assert run_cli(["run", write_plan(tmp_path, two), "--out", str(out)],
                    tmp_path).returncode == 0
     assert "quick_step2.png" in os.listdir(out) and "quick.inp" in os.listdir(out)
+    shutil.copytree(out, tmp_path / "first")
     one = {**QUICK, "folds": [FOLD]}
     result = run_cli(["run", write_plan(tmp_path, one), "--out", str(out)], tmp_path)
     assert result.returncode == 0, result.stderr
+    assert "quick_step2_strain.png" in os.listdir(tmp_path / "first")
     assert sorted(os.listdir(out)) == ["notes.txt", "quick.FCStd", "quick.k", "quick_step0.png",
-                                       "quick_step1.png", "report.json"]
+                                       "quick_step1.png", "quick_step1_strain.png",
+                                       "report.json"]
     assert other.read_text() == "mine"
 
 

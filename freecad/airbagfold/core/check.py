@@ -11,6 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import AirbagFoldError
+from .fidelity import fidelity_figures
 from .geometry import element_areas, element_side_lengths
 from .intersect import min_clearance, self_intersections
 from .layered_mesh import KIND_NAMES
@@ -114,6 +115,7 @@ def check_mesh(mesh, spec=None):
         "closed": bool(edges["boundary_edges"] == 0 and edges["nonmanifold_edges"] == 0),
         "inconsistent_edges": inconsistent_edge_count(mesh.elements, mesh.n_nodes),
         "edge_strain": edge_strain(mesh),
+        "fidelity": fidelity_figures(mesh),
         "self_intersections": int(len(pairs)),
         "clearance_mm": float(clearance) if np.isfinite(clearance) else None,
         "clearance_nodes": [int(ci), int(cj)],

@@ -44,6 +44,17 @@ def added_mass_percent(mesh, dt_target, limits=ResultLimits()):
     return float(100.0 * extra.sum() / mass.sum()), dt
 
 
+def solver_readiness(mesh, dt_flat, limits=ResultLimits()):
+    """The time-step figures of the mesh against the flat bag's least time step `dt_flat`
+    (s): its own least time step and element, the elements below dt_flat, and the mass
+    mass scaling to dt_flat would add (percent of the bag's mass)."""
+    added, dt = added_mass_percent(mesh, dt_flat, limits)
+    k = int(np.argmin(dt))
+    return {"flat_time_step_s": float(dt_flat), "min_time_step_s": float(dt[k]),
+            "min_time_step_element": k, "elements_below_flat": int((dt < dt_flat).sum()),
+            "added_mass_percent": added}
+
+
 def _worst_edges(mesh):
     """Per kind name: (strain percent, midpoint) of the edge with the largest |strain|."""
     a, b, owner, inverse = edge_incidence(mesh.elements, mesh.n_nodes)
@@ -94,12 +105,12 @@ def result_warnings(mesh, figures, dt_flat, limits=ResultLimits()):
     if figures["self_intersections"]:
         warn("self_intersections", figures["self_intersections"], 0, None,
              f"{figures['self_intersections']} element pairs intersect")
-    added, dt = added_mass_percent(mesh, dt_flat, limits)
+    ready = solver_readiness(mesh, dt_flat, limits)
+    added, k = ready["added_mass_percent"], ready["min_time_step_element"]
     if added > limits.added_mass_percent:
-        k = int(np.argmin(dt))
         centre = mesh.positions[mesh.elements[k][mesh.elements[k] >= 0]].mean(axis=0)
         warn("added_mass_percent", added, limits.added_mass_percent, centre,
              f"mass scaling to the flat bag's time step {dt_flat:.3g} s would add {added:.3g} % "
              f"of the mass (limit {limits.added_mass_percent:g} %); the least time step is "
-             f"{dt[k]:.3g} s, element {k} {_at(centre)}")
+             f"{ready['min_time_step_s']:.3g} s, element {k} {_at(centre)}")
     return found

@@ -1,6 +1,7 @@
 """The figures a CAE engineer checks on a bag mesh: counts, area, closedness, quality."""
 import numpy as np
 
+from .fidelity import fidelity_figures
 from .geometry import element_areas, enclosed_volume
 from .halfedge import manifold_report
 from .layered_mesh import KIND_FLAT, KIND_NAMES, KIND_TRANSIENT, PART_NAMES
@@ -73,6 +74,7 @@ def mesh_report(mesh, duplicate_tolerance=1e-4):
             "connectors": quality_summary(mesh.positions, mesh.elements[~flat]),
         },
         "edge_strain": edge_strain(mesh),
+        "fidelity": fidelity_figures(mesh),
         "layers": layer_count(mesh),
         "elements_by_kind": {name: int(np.count_nonzero(mesh.kind == code))
                              for code, name in KIND_NAMES.items()},

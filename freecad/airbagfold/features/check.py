@@ -33,6 +33,22 @@ RESULTS = (
      "Largest edge strain of transient bend edges (bend fabric near a joint its bend "
      "crosses, or an earlier bend a bend takes in), percent; -1: none",
      lambda f: f["edge_strain"]["transient bend"]["max_percent"]),
+    ("MaxStretch", "App::PropertyFloat",
+     "Largest edge stretch (l - l_ref) / l_ref over all edges, percent: a stretched element "
+     "starts the solver run under tension", lambda f: f["fidelity"]["stretch_max_percent"]),
+    ("StrainP99", "App::PropertyFloat",
+     "99th percentile of |edge strain| over all edges, percent",
+     lambda f: f["fidelity"]["abs_p99_percent"]),
+    ("StrainedShare1", "App::PropertyFloat",
+     "Share of the fabric (reference area) in elements with an edge strained over 1 %, "
+     "percent", lambda f: f["fidelity"]["fabric_area_share_percent"]["over_1_percent"]),
+    ("StrainedShare5", "App::PropertyFloat",
+     "Share of the fabric (reference area) in elements with an edge strained over 5 %, "
+     "percent", lambda f: f["fidelity"]["fabric_area_share_percent"]["over_5_percent"]),
+    ("StretchedShare1", "App::PropertyFloat",
+     "Share of the fabric (reference area) in elements with an edge stretched over 1 %, "
+     "percent", lambda f: f["fidelity"]["fabric_area_share_percent"]
+     ["stretched_over_1_percent"]),
     ("SelfIntersections", "App::PropertyInteger", "Pairs of elements that intersect",
      lambda f: f["self_intersections"]),
     ("Clearance", "App::PropertyFloat",

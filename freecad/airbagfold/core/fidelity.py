@@ -1,0 +1,68 @@
+"""How faithfully a folded mesh keeps its fabric: signed edge strain against the reference,
+stretch and compression apart, per element kind, and the share of fabric strained.
+
+Stretch is what matters most: a solver takes the reference as stress-free, so a stretched
+element starts the run under tension, while compressed fabric carries nothing and
+wrinkles. An edge belongs to the highest kind among the elements sharing it (as in
+report.edge_strain); an element counts as strained when one of its edges is.
+"""
+import numpy as np
+
+from .geometry import element_areas
+from .layered_mesh import KIND_NAMES
+from .topology import edge_incidence
+
+SHARE_LEVELS = (1.0, 5.0)      # percent: the fabric-area shares reported
+
+
+def signed_edge_strain(mesh):
+    """(strain, kind, owner, inverse) of every unique edge: strain = (l - l_ref) / l_ref,
+    kind the highest of its elements', owner / inverse as topology.edge_incidence."""
+    a, b, owner, inverse = edge_incidence(mesh.elements, mesh.n_nodes)
+    kind = np.zeros(len(a), dtype=np.int8)
+    np.maximum.at(kind, inverse, mesh.kind[owner])
+    length = np.linalg.norm(mesh.positions[a] - mesh.positions[b], axis=1)
+    ref = np.linalg.norm(mesh.reference[a] - mesh.reference[b], axis=1)
+    return (length - ref) / np.maximum(ref, 1e-300), kind, owner, inverse
+
+
+def _percentile(values, q):
+    return float(100 * np.percentile(values, q)) if len(values) else None
+
+
+def fidelity_figures(mesh):
+    """JSON-ready figures: per kind the largest and 99th-percentile stretch and compression
+    (percent; compression as a negative strain), over all edges the 99th percentile of
+    |strain|, the shares of reference fabric area whose elements have an edge with
+    |strain| (and with stretch) beyond each SHARE_LEVELS, and the 99th percentile of
+    |element area change|."""
+    strain, kind, owner, inverse = signed_edge_strain(mesh)
+    by_kind = {}
+    for code, name in KIND_NAMES.items():
+        e = strain[kind == code]
+        stretch, squeeze = e[e > 0], -e[e < 0]
+        by_kind[name] = {
+            "edges": int(len(e)),
+            "stretch_max_percent": float(100 * stretch.max()) if len(stretch) else 0.0,
+            "stretch_p99_percent": _percentile(np.maximum(e, 0.0), 99) or 0.0,
+            "compression_max_percent": -float(100 * squeeze.max()) if len(squeeze) else 0.0,
+            "compression_p99_percent": -(_percentile(np.maximum(-e, 0.0), 99) or 0.0)}
+    ref_area = element_areas(mesh.reference, mesh.elements)
+    area = element_areas(mesh.positions, mesh.elements)
+    worst_abs = np.zeros(mesh.n_elements)
+    worst_stretch = np.zeros(mesh.n_elements)
+    np.maximum.at(worst_abs, owner, np.abs(strain[inverse]))
+    np.maximum.at(worst_stretch, owner, strain[inverse])
+    total = float(ref_area.sum())
+    shares = {}
+    for level in SHARE_LEVELS:
+        shares[f"over_{level:g}_percent"] = float(
+            100 * ref_area[worst_abs > level / 100].sum() / total)
+        shares[f"stretched_over_{level:g}_percent"] = float(
+            100 * ref_area[worst_stretch > level / 100].sum() / total)
+    change = np.abs(area - ref_area) / np.maximum(ref_area, 1e-300)
+    return {"by_kind": by_kind,
+            "abs_p99_percent": _percentile(np.abs(strain), 99),
+            "stretch_max_percent": float(100 * max(strain.max(), 0.0)),
+            "fabric_area_share_percent": shares,
+            "element_area_change_p99_percent": _percentile(change, 99)}

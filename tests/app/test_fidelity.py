@@ -1,0 +1,96 @@
+"""Fold fidelity on the demo's deck (issue 17's figures), judged by tests/independent_fidelity.py
+on the written LS-DYNA deck; the product's own report.json and Check give the same figures.
+Targets not met yet are strict expected failures with the measured figure."""
+import os
+
+import pytest
+
+from conftest import REPO
+from freecad.airbagfold import api
+from freecad.airbagfold.plan_runner import run_plan
+from independent import read_deck
+from independent_fidelity import deck_fidelity
+
+
+@pytest.fixture(scope="module")
+def demo(freecad, tmp_path_factory):
+    out = tmp_path_factory.mktemp("demo")
+    report = run_plan(os.path.join(REPO, "examples", "paper_case_study.json"), str(out),
+                      pictures=False)
+    return report, deck_fidelity(read_deck(str(out / "paper_case_study.k")))
+
+
+def test_the_report_gives_the_figures_the_deck_gives(demo):
+    report, deck = demo
+    mine = report["fidelity"]
+    shares = mine["fabric_area_share_percent"]
+    pairs = [(mine["stretch_max_percent"], deck["stretch_max"]),
+             (mine["abs_p99_percent"], deck["abs_p99"]),
+             (shares["over_1_percent"], deck["share_over_1"]),
+             (shares["over_5_percent"], deck["share_over_5"]),
+             (shares["stretched_over_1_percent"], deck["stretched_share_over_1"]),
+             (mine["element_area_change_p99_percent"], deck["area_change_p99"])]
+    for ours, theirs in pairs:               # the deck's fields round to ~1e-7 mm
+        assert ours == pytest.approx(theirs, abs=0.02), pairs
+    kinds = mine["by_kind"]
+    assert all(k["compression_max_percent"] <= 0 <= k["stretch_max_percent"]
+               for k in kinds.values())
+    assert max(k["stretch_max_percent"] for k in kinds.values()) == pytest.approx(
+        mine["stretch_max_percent"])
+
+
+def test_the_demo_keeps_its_total_area(demo):
+    report, _ = demo
+    assert abs(report["area_change_percent"]) <= 0.05
+
+
+def _target(figure, limit, measured):
+    return pytest.mark.xfail(strict=True, reason=f"issue 17: {figure} <= {limit}; the demo "
+                             f"(PyPI Gmsh mesh) measures {measured}")
+
+
+@_target("fabric with an edge |e| > 5 %", "1 % of the area", "8.3 %")
+def test_little_fabric_strained_over_5_percent(demo):
+    assert demo[1]["share_over_5"] <= 1.0
+
+
+@_target("fabric with an edge |e| > 1 %", "15 % of the area", "33.0 %")
+def test_most_fabric_strained_under_1_percent(demo):
+    assert demo[1]["share_over_1"] <= 15.0
+
+
+@_target("largest stretch anywhere", "30 %", "154.5 % (a transient bend)")
+def test_no_edge_stretched_over_30_percent(demo):
+    assert demo[1]["stretch_max"] <= 30.0
+
+
+@_target("largest stretch outside transient bends", "10 %", "25.8 % (a transient patch)")
+def test_no_edge_but_transient_bends_stretched_over_10_percent(demo):
+    kinds = demo[0]["fidelity"]["by_kind"]
+    assert max(v["stretch_max_percent"] for k, v in kinds.items()
+               if k != "transient bend") <= 10.0
+
+
+@_target("stretch of the rim part's edges", "10 %", "11.6 %")
+def test_rim_stretched_at_most_10_percent(demo):
+    assert demo[1]["rim_stretch_max"] <= 10.0
+
+
+@_target("99th percentile of |e| over all edges", "5 %", "36.8 %")
+def test_strain_p99_at_most_5_percent(demo):
+    assert demo[1]["abs_p99"] <= 5.0
+
+
+def test_check_shows_the_fidelity_figures(doc):
+    mesh = api.make_bag_mesh(api.make_bag(api.disc_outline(300, doc=doc)), size=15)
+    fold = api.add_fold(mesh, (60, 0), (0, 1), width=4, side="right", sense="clockwise")
+    check = api.make_check(fold)
+    doc.recompute()
+    figures = api.report(fold)["fidelity"]
+    shares = figures["fabric_area_share_percent"]
+    assert check.MaxStretch == pytest.approx(figures["stretch_max_percent"])
+    assert check.StrainP99 == pytest.approx(figures["abs_p99_percent"])
+    assert check.StrainedShare1 == pytest.approx(shares["over_1_percent"])
+    assert check.StrainedShare5 == pytest.approx(shares["over_5_percent"])
+    assert check.StretchedShare1 == pytest.approx(shares["stretched_over_1_percent"])
+    assert 0 < check.StrainedShare1 < 100 and check.MaxStretch > 0
