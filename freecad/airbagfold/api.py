@@ -28,6 +28,7 @@ from .features.check import Check, stored_report
 from .core.check import CheckSpec, check_mesh
 from .core.coarsen import DEFAULT_BEND_ROWS, DEFAULT_TOLERANCE
 from .core import quality_limits
+from .core.inflation import InflationSpec, inflated_volume_ratio
 from .core.quality import FABRIC_E, FABRIC_NU, FABRIC_RHO, time_step
 from .core.quality_limits import ResultLimits
 from .core.fold import DEFAULT_BEND_RESOLUTION, DEFAULT_CLEARANCE, SENSES, SIDES
@@ -36,7 +37,7 @@ from .io import formats as export_formats
 
 __all__ = ["disc_outline", "rectangle_outline", "polygon_outline", "outline_from_file",
            "make_bag", "make_bag_mesh", "add_fold", "add_coarsen", "make_check", "check_report",
-           "layered_mesh", "report", "check", "result_warnings", "solver_readiness",
+           "layered_mesh", "report", "check", "result_warnings", "solver_readiness", "inflated_volume",
            "export_lsdyna",
            "export", "AirbagFoldError"]
 
@@ -316,6 +317,17 @@ def solver_readiness(obj, limits=ResultLimits()):
     check(obj)
     return quality_limits.solver_readiness(layered_mesh(obj), _flat_time_step(obj, limits),
                                            limits)
+
+
+def inflated_volume(obj, pressure=InflationSpec.pressure):
+    """The paper's inflated-volume measure of the object's mesh (core/inflation.py): its bag
+    inflated by `pressure` MPa with rest lengths from the reference and from the mesh; a
+    dict of both volumes (litres), their ratio, the solves' residuals and steps. About a
+    minute at 10k elements."""
+    check(obj)
+    if not float(pressure) > 0:
+        raise AirbagFoldError(f"pressure must be greater than 0 MPa, got {pressure}")
+    return inflated_volume_ratio(layered_mesh(obj), InflationSpec(pressure=float(pressure)))
 
 
 def result_warnings(obj, figures=None, limits=ResultLimits()):

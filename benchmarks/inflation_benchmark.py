@@ -1,0 +1,49 @@
+"""Benchmark: the paper's inflated-volume measure (core/inflation.py) on the demo.
+
+Run: tools/freecad-python benchmarks/inflation_benchmark.py [--plan PLAN] [--pressure MPa]
+Builds the plan's document (default: the demo, examples/paper_case_study.json), then
+inflates its flat bag and its last step, each with rest lengths from the reference and
+from the mesh itself. Prints per mesh: elements, both volumes (litres), their ratio (the
+paper: 48.1 / 48.8 = 0.986 for its folder, 39 / 48.8 = 0.80 for SAFE EDITOR), each
+solve's relative residual and Newton steps, and the time.
+"""
+import argparse
+import os
+import sys
+import time
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, REPO)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--plan", default=os.path.join(REPO, "examples", "paper_case_study.json"))
+    parser.add_argument("--pressure", type=float, default=None, help="MPa")
+    args = parser.parse_args()
+    from freecad.airbagfold.freecad_env import ensure_freecad
+    FreeCAD = ensure_freecad()
+    from freecad.airbagfold import api
+    from freecad.airbagfold.core.inflation import InflationSpec, inflated_volume_ratio
+    from freecad.airbagfold.plan import load_plan
+    from freecad.airbagfold.plan_runner import build_document
+    spec = InflationSpec() if args.pressure is None else InflationSpec(pressure=args.pressure)
+    doc = FreeCAD.newDocument("InflationBenchmark")
+    try:
+        steps = build_document(load_plan(args.plan), doc, progress=lambda m: None)
+        print(f"pressure {spec.pressure:g} MPa, membrane stiffness {spec.membrane_stiffness:g} "
+              "N/mm, tension-only edge springs")
+        for obj in (steps[0], steps[-1]):
+            started = time.perf_counter()
+            f = inflated_volume_ratio(api.layered_mesh(obj), spec)
+            print(f"{obj.Label:<10} {obj.ElementCount:>7} elements: reference rest lengths "
+                  f"{f['reference_litres']:.3f} L, own rest lengths {f['folded_litres']:.3f} L, "
+                  f"ratio {f['ratio']:.4f}; residuals {f['residuals'][0]:.1e} "
+                  f"{f['residuals'][1]:.1e}, steps {f['steps'][0]} {f['steps'][1]}, "
+                  f"{time.perf_counter() - started:.1f} s", flush=True)
+    finally:
+        FreeCAD.closeDocument(doc.Name)
+
+
+if __name__ == "__main__":
+    main()
