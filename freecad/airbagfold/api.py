@@ -322,8 +322,9 @@ def solver_readiness(obj, limits=ResultLimits()):
 def inflated_volume(obj, pressure=InflationSpec.pressure):
     """The paper's inflated-volume measure of the object's mesh (core/inflation.py): its bag
     inflated by `pressure` MPa with rest lengths from the reference and from the mesh; a
-    dict of both volumes (litres), their ratio, the solves' residuals and steps. About a
-    minute at 10k elements."""
+    dict of both volumes (litres), their ratio, the solves' residuals and steps (judge the
+    residuals: a folded mesh may stop short of InflationSpec.tolerance). Minutes at 10k
+    elements."""
     check(obj)
     if not float(pressure) > 0:
         raise AirbagFoldError(f"pressure must be greater than 0 MPa, got {pressure}")

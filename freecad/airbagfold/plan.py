@@ -126,8 +126,8 @@ def _fold(value, where):
 
 
 def _coarsen(value, where):
-    """The Coarsen step after the last fold: every key optional (defaults: the mesh size,
-    4 rows per bend, 0.05 mm, re-mesh of the refined facets on)."""
+    """The Coarsen step after the last fold (an object: every key optional; defaults: the
+    mesh size, 4 rows per bend, 0.05 mm, re-mesh of the refined facets on)."""
     _keys(value, where, optional=("target_size", "bend_rows", "tolerance", "remesh"))
     out = {}
     if "target_size" in value:
@@ -176,8 +176,11 @@ def parse_plan(data, base_dir="."):
     if not isinstance(folds, list):
         raise PlanError(f"plan.folds: expected a list, got {json.dumps(folds)}")
     plan["folds"] = [_fold(f, f"plan.folds[{i}]") for i, f in enumerate(folds)]
-    plan["coarsen"] = (_coarsen(data["coarsen"], "plan.coarsen")
-                       if "coarsen" in data else None)
+    # a folded bag is coarsened by default (the fold's cut leaves specks that set the time
+    # step); false switches it off, true or an object (its options) switches it on
+    coarsen = data.get("coarsen", bool(plan["folds"]))
+    plan["coarsen"] = (None if coarsen is False else {} if coarsen is True
+                       else _coarsen(coarsen, "plan.coarsen"))
     exports = data.get("export", ["k"])
     if not isinstance(exports, list):
         raise PlanError(f"plan.export: expected a list, got {json.dumps(exports)}")

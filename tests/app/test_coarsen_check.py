@@ -199,7 +199,7 @@ def test_coarsen_reopens_identical(chain, doc, tmp_path, freecad):
     ({"size": 3}, "plan.coarsen: unknown key 'size'"),
     ({"target_size": -1}, "plan.coarsen.target_size: must be greater than 0"),
     ({"bend_rows": 1.5}, "plan.coarsen.bend_rows: expected a whole number"),
-    ([], "plan.coarsen: expected an object")])
+    ([], "plan.coarsen: expected an object"), (0, "plan.coarsen: expected an object")])
 def test_plan_coarsen_key_is_validated(coarsen, message):
     data = json.load(open(PAPER))
     data["coarsen"] = coarsen

@@ -1,4 +1,4 @@
-"""Fold fidelity on the demo's deck (issue 17's figures), judged by tests/independent_fidelity.py
+"""Fold fidelity on the demo's deck (issue 17's figures; coarsened, as plans end by default), judged by tests/independent_fidelity.py
 on the written LS-DYNA deck; the product's own report.json and Check give the same figures.
 Targets not met yet are strict expected failures with the measured figure."""
 import os
@@ -45,26 +45,26 @@ def test_the_demo_keeps_its_total_area(demo):
 
 
 def _target(figure, limit, measured):
-    return pytest.mark.xfail(strict=True, reason=f"issue 17: {figure} <= {limit}; the demo "
-                             f"(PyPI Gmsh mesh) measures {measured}")
+    return pytest.mark.xfail(strict=True, reason=f"issue 17: {figure} <= {limit}; the demo's "
+                             f"deck (coarsened; PyPI Gmsh mesh) measures {measured}")
 
 
-@_target("fabric with an edge |e| > 5 %", "1 % of the area", "8.3 %")
+@_target("fabric with an edge |e| > 5 %", "1 % of the area", "7.1 %")
 def test_little_fabric_strained_over_5_percent(demo):
     assert demo[1]["share_over_5"] <= 1.0
 
 
-@_target("fabric with an edge |e| > 1 %", "15 % of the area", "33.0 %")
+@_target("fabric with an edge |e| > 1 %", "15 % of the area", "32.9 %")
 def test_most_fabric_strained_under_1_percent(demo):
     assert demo[1]["share_over_1"] <= 15.0
 
 
-@_target("largest stretch anywhere", "30 %", "154.5 % (a transient bend)")
+@_target("largest stretch anywhere", "30 %", "127.8 % (a transient bend)")
 def test_no_edge_stretched_over_30_percent(demo):
     assert demo[1]["stretch_max"] <= 30.0
 
 
-@_target("largest stretch outside transient bends", "10 %", "25.8 % (a transient patch)")
+@_target("largest stretch outside transient bends", "10 %", "20.0 % (a transient patch)")
 def test_no_edge_but_transient_bends_stretched_over_10_percent(demo):
     kinds = demo[0]["fidelity"]["by_kind"]
     assert max(v["stretch_max_percent"] for k, v in kinds.items()
@@ -76,7 +76,7 @@ def test_rim_stretched_at_most_10_percent(demo):
     assert demo[1]["rim_stretch_max"] <= 10.0
 
 
-@_target("99th percentile of |e| over all edges", "5 %", "36.8 %")
+@_target("99th percentile of |e| over all edges", "5 %", "27.1 %")
 def test_strain_p99_at_most_5_percent(demo):
     assert demo[1]["abs_p99"] <= 5.0
 

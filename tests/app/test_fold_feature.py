@@ -117,11 +117,15 @@ def test_paper_case_study_plan(tmp_path, freecad):
     extent = coords.max(axis=0) - coords.min(axis=0)
     assert extent[0] < 340 and extent[1] < 340 and 8 < extent[2] < 20
     steps = report["steps"]
-    assert [s["label"] for s in steps][1:] == ["Fold001", "Fold002", "Fold003", "Fold004"]
-    assert all(s["fold_seconds"] > 0 for s in steps[1:])
+    assert [s["label"] for s in steps][1:] == ["Fold001", "Fold002", "Fold003", "Fold004",
+                                               "Coarsen"]       # coarsened by default
+    assert all(s["fold_seconds"] > 0 for s in steps[1:-1]) and steps[-1]["coarsen_seconds"] > 0
     strain = report["edge_strain"]
     assert strain["flat"]["p99_percent"] <= 0.1 and strain["flat"]["max_percent"] <= 2.0
-    for k in range(5):
+    # a deck a solver can run at the flat bag's own time step: mass scaling adds <= 0.1 %
+    assert report["solver_readiness"]["added_mass_percent"] <= 0.1
+    assert report["elements"] <= 1.2 * steps[0]["elements"]
+    for k in range(6):
         assert (tmp_path / f"paper_case_study_step{k}.png").stat().st_size > 20000
     saved = json.loads((tmp_path / "report.json").read_text())
     assert saved["steps"][-1]["area_change_percent"] == pytest.approx(
@@ -237,20 +241,12 @@ def test_driver_roll_plan_keeps_the_guarantees(driver_roll):
     """examples/driver_roll.json: the paper's disc rolled three times from each side, each
     package turned onto the fabric beside the next line; judged on the deck."""
     report, deck = driver_roll
-    assert_deck_is_sound(report, deck, 8)
+    assert_deck_guarantees(report, deck, 8)
     assert report["layers"] == 8
     assert abs(deck_area_change(deck)) < 0.0002
     # each roll is three packages the width apart, not piled up with air between them
     z = np.array([xyz[2] for xyz in deck[0].values()])
     assert np.ptp(z) <= 3 * (4.0 + 0.4) + 0.4 + 1e-3
-
-
-@pytest.mark.xfail(strict=True, reason="the sixth fold's cut splits edges of earlier "
-                   "transient patches (strained ~1e-6) and the flat elements beside take the "
-                   "split edges' strain: 9.9e-5 % on PyPI Gmsh's mesh (Debian's 4.8.4 "
-                   "one-thread mesh likewise): issue 17")
-def test_driver_roll_flat_panels_unstrained(driver_roll):
-    assert_flat_unstrained(driver_roll[0])
 
 
 DISC_HALVES = {

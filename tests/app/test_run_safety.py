@@ -174,12 +174,13 @@ def test_a_rerun_with_fewer_steps_leaves_only_its_own_results(tmp_path):
     out.mkdir()
     other.write_text("mine")
     two = {**QUICK, "folds": [FOLD, {**FOLD, "point": [-40, 0], "side": "left",
-                                     "sense": "anticlockwise"}], "export": ["k", "inp"]}
+                                     "sense": "anticlockwise"}], "export": ["k", "inp"],
+           "coarsen": False}
     assert run_cli(["run", write_plan(tmp_path, two), "--out", str(out)],
                    tmp_path).returncode == 0
     assert "quick_step2.png" in os.listdir(out) and "quick.inp" in os.listdir(out)
     shutil.copytree(out, tmp_path / "first")
-    one = {**QUICK, "folds": [FOLD]}
+    one = {**QUICK, "folds": [FOLD], "coarsen": False}
     result = run_cli(["run", write_plan(tmp_path, one), "--out", str(out)], tmp_path)
     assert result.returncode == 0, result.stderr
     assert "quick_step2_strain.png" in os.listdir(tmp_path / "first")

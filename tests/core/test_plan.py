@@ -100,3 +100,12 @@ def test_inflation_only_with_lsdyna_alone():
 def test_coarsen_keys_pass_through():
     plan = parse_plan(dict(SEED, coarsen={"bend_rows": 2, "remesh": False}))
     assert plan["coarsen"] == {"bend_rows": 2, "remesh": False}
+
+
+def test_a_folded_plan_coarsens_unless_told_not_to():
+    fold = {"point": [100, 0], "direction": [0, 1], "width": 4, "side": "right",
+            "sense": "clockwise"}
+    assert parse_plan(dict(SEED, folds=[fold]))["coarsen"] == {}
+    assert parse_plan(dict(SEED, folds=[fold], coarsen=False))["coarsen"] is None
+    assert parse_plan(dict(SEED, folds=[fold], coarsen=True))["coarsen"] == {}
+    assert parse_plan(dict(SEED))["coarsen"] is None           # a flat bag: nothing to do

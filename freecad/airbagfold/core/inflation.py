@@ -36,7 +36,7 @@ class InflationSpec:
     membrane_stiffness: float = 90.0  # N/mm, E t of the fabric (300 MPa x 0.3 mm)
     tolerance: float = 1e-6           # converged when |residual| <= this x |pressure load|
     max_steps: int = 200
-    # 10 mm demo: some 50 steps of about 0.5 s each (benchmarks/inflation_benchmark.py)
+    # 10 mm demo: 46 steps flat, 200 (unconverged) folded (benchmarks/inflation_benchmark.py)
 
 
 def _triangles(elements):
