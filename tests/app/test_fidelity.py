@@ -94,3 +94,8 @@ def test_check_shows_the_fidelity_figures(doc):
     assert check.StrainedShare5 == pytest.approx(shares["over_5_percent"])
     assert check.StretchedShare1 == pytest.approx(shares["stretched_over_1_percent"])
     assert 0 < check.StrainedShare1 < 100 and check.MaxStretch > 0
+    ready = api.solver_readiness(fold)
+    assert check.FlatTimeStep == pytest.approx(ready["flat_time_step_s"]) and \
+        check.FlatTimeStep > 0
+    assert check.ElementsBelowFlatTimeStep == ready["elements_below_flat"]
+    assert check.AddedMass == pytest.approx(ready["added_mass_percent"])

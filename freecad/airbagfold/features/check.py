@@ -13,8 +13,9 @@ import numpy as np
 
 from ..core.check import CheckSpec, check_mesh
 from ..core.errors import AirbagFoldError
-from ..core.quality import FABRIC_E, FABRIC_NU, FABRIC_RHO
-from .base import FeatureProxy, add_property, base_mesh
+from ..core.quality import FABRIC_E, FABRIC_NU, FABRIC_RHO, time_step
+from ..core.quality_limits import ResultLimits, solver_readiness
+from .base import FeatureProxy, LayeredMeshStore, add_property, base_mesh
 
 # (property, type, documentation, figure getter)
 RESULTS = (
@@ -49,6 +50,15 @@ RESULTS = (
      "Share of the fabric (reference area) in elements with an edge stretched over 1 %, "
      "percent", lambda f: f["fidelity"]["fabric_area_share_percent"]
      ["stretched_over_1_percent"]),
+    ("FlatTimeStep", "App::PropertyFloat",
+     "Least shell time step of the flat bag (the BagMesh upstream; its rim strip sets it), "
+     "s; -1: no BagMesh upstream", lambda f: _ready(f, "flat_time_step_s")),
+    ("ElementsBelowFlatTimeStep", "App::PropertyInteger",
+     "Elements whose time step is below the flat bag's", lambda f: _ready(
+         f, "elements_below_flat")),
+    ("AddedMass", "App::PropertyFloat",
+     "Mass that mass scaling to the flat bag's time step would add, percent of the bag's",
+     lambda f: _ready(f, "added_mass_percent")),
     ("SelfIntersections", "App::PropertyInteger", "Pairs of elements that intersect",
      lambda f: f["self_intersections"]),
     ("Clearance", "App::PropertyFloat",
@@ -73,6 +83,20 @@ RESULTS = (
     ("CheckSeconds", "App::PropertyFloat", "Time the last check took (s)",
      lambda f: f["check_seconds"]),
 )
+
+
+def _ready(figures, key):
+    ready = figures.get("solver_readiness")
+    return None if ready is None else ready[key]
+
+
+def _flat_bag_mesh(obj):
+    """The layered mesh of the BagMesh obj.Base is folded from (obj.Base itself if it is
+    one), or None."""
+    for item in [obj.Base] + list(obj.Base.OutListRecursive):
+        if getattr(getattr(item, "Proxy", None), "Type", "") == "AirbagFold::BagMesh":
+            return LayeredMeshStore.load(item)
+    return None
 
 
 class Check(FeatureProxy):
@@ -112,6 +136,21 @@ class Check(FeatureProxy):
             figures, _, offending = check_mesh(mesh, self.spec(obj))
         except AirbagFoldError as exc:
             raise AirbagFoldError(f"{obj.Label}: {exc}") from None
+        flat = _flat_bag_mesh(obj)
+        if flat is not None:
+            limits = ResultLimits(E=float(obj.YoungsModulus), rho=float(obj.Density),
+                                  nu=float(obj.PoissonRatio))
+            dt_flat = float(time_step(flat.positions, flat.elements, limits.E, limits.rho,
+                                      limits.nu).min())
+            figures["solver_readiness"] = solver_readiness(mesh, dt_flat, limits)
+            added = figures["solver_readiness"]["added_mass_percent"]
+            coarse = getattr(getattr(obj.Base, "Proxy", None), "Type", "") == "AirbagFold::Coarsen"
+            if added > limits.added_mass_percent and not coarse:
+                FreeCAD.Console.PrintWarning(
+                    f"{obj.Label}: mass scaling to the flat bag's time step {dt_flat:.3g} s "
+                    f"would add {added:.3g} % of the mass (limit {limits.added_mass_percent:g} "
+                    f"%); a Coarsen after {obj.Base.Label} removes most of the short "
+                    "elements\n")
         figures["check_seconds"] = time.perf_counter() - started
         for name, _, _, get in RESULTS:
             value = get(figures)
