@@ -2,8 +2,9 @@
 
 Run: tools/freecad-python benchmarks/inflation_benchmark.py [--plan PLAN] [--pressure MPa]
 Builds the plan's document (default: the demo, examples/paper_case_study.json), then
-inflates its flat bag and its last step, each with rest lengths from the reference and
-from the mesh itself. Prints per mesh: elements, both volumes (litres), their ratio (the
+inflates its flat bag, its last fold and its last step (the Coarsen plans end with), each
+with rest lengths from the reference and from the mesh itself (that solve starting from
+the first one's equilibrium). Prints per mesh: elements, both volumes (litres), their ratio (the
 paper: 48.1 / 48.8 = 0.986 for its folder, 39 / 48.8 = 0.80 for SAFE EDITOR), each
 solve's relative residual and Newton steps, and the time.
 """
@@ -33,7 +34,8 @@ def main():
         steps = build_document(load_plan(args.plan), doc, progress=lambda m: None)
         print(f"pressure {spec.pressure:g} MPa, membrane stiffness {spec.membrane_stiffness:g} "
               "N/mm, tension-only edge springs")
-        for obj in (steps[0], steps[-1]):
+        folds = [obj for obj in steps[1:] if hasattr(obj, "FoldSeconds")]
+        for obj in dict.fromkeys([steps[0]] + folds[-1:] + [steps[-1]]):
             started = time.perf_counter()
             f = inflated_volume_ratio(api.layered_mesh(obj), spec)
             print(f"{obj.Label:<10} {obj.ElementCount:>7} elements: reference rest lengths "

@@ -32,8 +32,8 @@ def test_shorter_fabric_holds_less_volume(coarse_disc):
     edges, _ = unique_edges(coarse_disc.elements, coarse_disc.n_nodes)
     rest = np.linalg.norm(coarse_disc.reference[edges[:, 0]] -
                           coarse_disc.reference[edges[:, 1]], axis=1)
-    full, r_full, _ = inflate(coarse_disc, rest)
-    short, r_short, _ = inflate(coarse_disc, 0.97 * rest)
+    full, r_full, _, _ = inflate(coarse_disc, rest)
+    short, r_short, _, _ = inflate(coarse_disc, 0.97 * rest)
     assert max(r_full, r_short) <= InflationSpec().tolerance
     assert short < 0.97 * full
 

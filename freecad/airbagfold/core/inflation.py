@@ -124,16 +124,17 @@ def _pillow(mesh):
     return x
 
 
-def inflate(mesh, rest_lengths, spec=InflationSpec()):
+def inflate(mesh, rest_lengths, spec=InflationSpec(), start=None):
     """The bag inflated from its reference with springs of the given rest lengths (one per
-    unique edge, topology.unique_edges order): (volume mm^3, relative residual, steps)."""
+    unique edge, topology.unique_edges order): (volume mm^3, relative residual, steps,
+    positions). `start`: positions to start from (default the pillow)."""
     edges, _ = unique_edges(mesh.elements, mesh.n_nodes)
     a, b = edges[:, 0], edges[:, 1]
     n = mesh.n_nodes
     tri = _triangles(mesh.elements)
     # springs: E t x (the edge's share of area) / L^2, about E t for a square's sides
     k = spec.membrane_stiffness * np.ones(len(a))
-    x = _pillow(mesh)
+    x = _pillow(mesh) if start is None else start.copy()
 
     def total(y):
         e, g, h = _springs(y, a, b, rest_lengths, k)
@@ -148,7 +149,7 @@ def inflate(mesh, rest_lengths, spec=InflationSpec()):
         load = spec.pressure * np.linalg.norm(gv)
         residual = float(np.linalg.norm(grad) / max(load, 1e-300))
         if residual <= spec.tolerance:
-            return enclosed_volume(x, mesh.elements), residual, step - 1
+            return enclosed_volume(x, mesh.elements), residual, step - 1, x
         scale = hess.diagonal()
         scale = np.where(scale > 0, scale, np.abs(scale).max() * 1e-6 + 1e-12)
         while True:
@@ -168,8 +169,8 @@ def inflate(mesh, rest_lengths, spec=InflationSpec()):
                 break
             damping *= 4.0
             if damping > 1e12:
-                return enclosed_volume(x, mesh.elements), residual, step
-    return enclosed_volume(x, mesh.elements), residual, spec.max_steps
+                return enclosed_volume(x, mesh.elements), residual, step, x
+    return enclosed_volume(x, mesh.elements), residual, spec.max_steps, x
 
 
 def inflated_volume_ratio(mesh, spec=InflationSpec()):
@@ -180,11 +181,12 @@ def inflated_volume_ratio(mesh, spec=InflationSpec()):
     a, b = edges[:, 0], edges[:, 1]
     reference = np.linalg.norm(mesh.reference[a] - mesh.reference[b], axis=1)
     folded = np.linalg.norm(mesh.positions[a] - mesh.positions[b], axis=1)
-    v_ref, r_ref, s_ref = inflate(mesh, reference, spec)
+    v_ref, r_ref, s_ref, inflated = inflate(mesh, reference, spec)
     if np.allclose(folded, reference, rtol=1e-12, atol=0.0):     # an unfolded bag
         v_fold, r_fold, s_fold = v_ref, r_ref, s_ref
     else:
-        v_fold, r_fold, s_fold = inflate(mesh, folded, spec)
+        # from the reference solve's equilibrium: the folded fabric's is near it
+        v_fold, r_fold, s_fold, _ = inflate(mesh, folded, spec, start=inflated)
     return {"reference_litres": v_ref / 1e6, "folded_litres": v_fold / 1e6,
             "ratio": v_fold / v_ref, "residuals": [r_ref, r_fold], "steps": [s_ref, s_fold],
             "pressure_MPa": spec.pressure}
