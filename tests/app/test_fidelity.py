@@ -99,3 +99,39 @@ def test_check_shows_the_fidelity_figures(doc):
         check.FlatTimeStep > 0
     assert check.ElementsBelowFlatTimeStep == ready["elements_below_flat"]
     assert check.AddedMass == pytest.approx(ready["added_mass_percent"])
+
+
+HINT_SCRIPT = '''
+import FreeCAD
+from freecad.airbagfold import api
+doc = FreeCAD.newDocument("Hint")
+last = api.make_bag_mesh(api.make_bag(api.disc_outline(640, doc=doc)), size=10)
+for p, d, side, sense in (((160, 0), (0, 1), "right", "clockwise"),
+                          ((-160, 0), (0, 1), "left", "anticlockwise"),
+                          ((0, 160), (1, 0), "left", "anticlockwise"),
+                          ((0, -160), (1, 0), "right", "clockwise")):
+    last = api.add_fold(last, p, d, width=4, side=side, sense=sense, name="Demo")
+check = api.make_check(last, name="FoldedCheck")
+check2 = api.make_check(api.add_coarsen(last), name="CoarseCheck")
+doc.recompute()
+print("ADDED", check.AddedMass, check2.AddedMass)
+'''
+
+
+def test_the_check_names_the_coarsen_where_it_would_help(tmp_path):
+    """In FreeCAD itself (freecadcmd, its console output): the Check of the un-coarsened
+    demo warns that mass scaling would add 0.145 % and that a Coarsen would help; the
+    Check of the coarsened one is within the limit and says nothing of it."""
+    import subprocess
+    script = tmp_path / "hint.py"
+    script.write_text(HINT_SCRIPT)
+    result = subprocess.run(["freecadcmd", str(script)], capture_output=True, text=True,
+                            timeout=300, cwd=tmp_path)
+    text = result.stdout + result.stderr
+    added = [line for line in text.splitlines() if "ADDED" in line]
+    assert added, text[-2000:]
+    folded, coarse = (float(v) for v in added[0].split("ADDED", 1)[1].split())
+    assert folded > 0.1 >= coarse
+    assert ("FoldedCheck: mass scaling to the flat bag's time step" in text and
+            "a Coarsen after Demo003 removes most of the short elements" in text), text[-2000:]
+    assert "CoarseCheck: mass scaling" not in text
