@@ -12,7 +12,6 @@ import argparse
 import collections
 import hashlib
 import os
-import re
 import shutil
 import statistics
 import sys
@@ -84,6 +83,7 @@ def main():
     args = parser.parse_args()
     if args.runs < 1:
         parser.error("--runs must be at least 1")
+    from freecad.airbagfold import gmsh_mesher
     from freecad.airbagfold.core import gmsh_process
     folder = tempfile.mkdtemp(prefix="airbagfold-gmsh-benchmark-")
     try:
@@ -101,8 +101,7 @@ def main():
             for n in sorted({threads, 1}, reverse=True):
                 geo = os.path.join(folder, f"threads{n}.geo")
                 with open(geo, "w") as handle:
-                    handle.write(re.sub(r"General\.NumThreads\s*=.*", f"General.NumThreads = {n};",
-                                        script) if "NumThreads" in script else script)
+                    handle.write(gmsh_mesher.with_threads(script, n))
                 row = measure(command, geo, mesh, args.runs)
                 nodes = ", ".join(f"{k} ({v})" for k, v in sorted(row["nodes"].items()))
                 print(f"{command.name:<8} {version:<8} {n:>7} {row['crashes']:>8} "

@@ -20,7 +20,7 @@ from .core.report import mesh_report
 from .features.bag import DEFAULT_GAP, Bag
 from .core.limits import DEFAULT_ELEMENT_LIMIT
 from .features.bag_mesh import DEFAULT_SIZE, ELEMENT_TYPES, BagMesh
-from .features.base import LayeredMeshStore
+from .features.base import LayeredMeshStore, upstream_bag_mesh
 from .features import fold_line
 from .features.fold import DEFAULT_WIDTH, Fold
 from .features.coarsen import Coarsen
@@ -29,7 +29,7 @@ from .core.check import CheckSpec, check_mesh
 from .core.coarsen import DEFAULT_BEND_ROWS, DEFAULT_TOLERANCE
 from .core import quality_limits
 from .core.inflation import InflationSpec, inflated_volume_ratio
-from .core.quality import FABRIC_E, FABRIC_NU, FABRIC_RHO, time_step
+from .core.quality import FABRIC_E, FABRIC_NU, FABRIC_RHO
 from .core.quality_limits import ResultLimits
 from .core.fold import DEFAULT_BEND_RESOLUTION, DEFAULT_CLEARANCE, SENSES, SIDES
 from .gmsh_mesher import gmsh_source_property
@@ -298,16 +298,14 @@ def check(obj):
 
 def flat_bag(obj):
     """The BagMesh a mesh feature is folded from (the object itself for a BagMesh)."""
-    for item in [obj] + list(obj.OutListRecursive):
-        if isinstance(getattr(item, "Proxy", None), BagMesh):
-            return item
-    raise AirbagFoldError(f"{obj.Label}: no BagMesh upstream")
+    found = upstream_bag_mesh(obj)
+    if found is None:
+        raise AirbagFoldError(f"{obj.Label}: no BagMesh upstream")
+    return found
 
 
 def _flat_time_step(obj, limits):
-    flat = layered_mesh(flat_bag(obj))
-    return float(time_step(flat.positions, flat.elements, limits.E, limits.rho,
-                           limits.nu).min())
+    return quality_limits.flat_time_step(layered_mesh(flat_bag(obj)), limits)
 
 
 def solver_readiness(obj, limits=ResultLimits()):
@@ -331,14 +329,15 @@ def inflated_volume(obj, pressure=InflationSpec.pressure):
     return inflated_volume_ratio(layered_mesh(obj), InflationSpec(pressure=float(pressure)))
 
 
-def result_warnings(obj, figures=None, limits=ResultLimits()):
+def result_warnings(obj, figures=None, ready=None, limits=ResultLimits()):
     """The quality limits the object's mesh exceeds, one dict per limit (what, how much,
-    where, a message), judged against its flat bag's least time step; `figures`: its
-    check_report, if computed already. An empty list: within every limit."""
+    where, a message), judged against its flat bag's least time step; `figures`, `ready`:
+    its check_report and solver_readiness, if computed already. An empty list: within
+    every limit."""
     check(obj)
     figures = figures or check_report(obj, E=limits.E, rho=limits.rho, nu=limits.nu)
-    return quality_limits.result_warnings(layered_mesh(obj), figures,
-                                          _flat_time_step(obj, limits), limits)
+    ready = ready or solver_readiness(obj, limits)
+    return quality_limits.result_warnings(layered_mesh(obj), figures, ready, limits)
 
 
 def report(obj):

@@ -64,6 +64,11 @@ GMSH_ATTEMPTS = gmsh_process.DEFAULT_ATTEMPTS
 _THREADS = re.compile(r"^General\.NumThreads\s*=.*$", re.MULTILINE)
 
 
+def with_threads(script, threads=1):
+    """FEM's Gmsh script with its thread count set (FEM asks for one per processor)."""
+    return _THREADS.sub(f"General.NumThreads = {threads};", script)
+
+
 def run_gmsh(gmsh_obj, timeout=gmsh_process.DEFAULT_TIMEOUT):
     """Run Gmsh on the object's current settings; returns the FemMesh it made.
 
@@ -83,7 +88,7 @@ def run_gmsh(gmsh_obj, timeout=gmsh_process.DEFAULT_TIMEOUT):
         with open(tools.temp_file_geo, encoding="utf-8") as handle:
             script = handle.read()
         with open(tools.temp_file_geo, "w", encoding="utf-8") as handle:
-            handle.write(_THREADS.sub("General.NumThreads = 1;", script))
+            handle.write(with_threads(script))
         job = gmsh_process.GmshRun(("-", tools.temp_file_geo), tools.temp_file_mesh, timeout,
                                    GMSH_ATTEMPTS, tools.working_dir)
         text = gmsh_process.run(command, job, on_retry=lambda k, why: FreeCAD.Console.PrintWarning(

@@ -111,12 +111,13 @@ def run_plan(plan, out_dir, progress=_console_progress, pictures=True):
             steps = build_document(plan, doc, progress)
             mesh = steps[-1]
             check = api.check_report(mesh)
-            warnings = api.result_warnings(mesh, check)
+            ready = api.solver_readiness(mesh)
+            warnings = api.result_warnings(mesh, check, ready)
             for warning in warnings:
                 progress(f"warning: {warning['message']}")
             report = {"plan": name, "mesh_object": mesh.Name, **api.report(mesh),
                       "steps": [step_summary(obj) for obj in steps],
-                      "check": check, "solver_readiness": api.solver_readiness(mesh),
+                      "check": check, "solver_readiness": ready,
                       "warnings": warnings}
             outputs = _write_results(plan, doc, steps, report, out.staging, pictures, progress)
         finally:

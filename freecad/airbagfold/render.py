@@ -31,8 +31,8 @@ STRAIN_RANGE = 10.0       # percent: the strain picture's colour scale saturates
 
 def element_signed_strain(mesh):
     """Per element, the signed strain (percent) of its edge strained most either way."""
-    strain, _, owner, inverse = signed_edge_strain(mesh)
-    per_half = strain[inverse]
+    edges = signed_edge_strain(mesh)
+    owner, per_half = edges.owner, edges.strain[edges.inverse]
     top = np.full(mesh.n_elements, -np.inf)
     low = np.full(mesh.n_elements, np.inf)
     np.maximum.at(top, owner, per_half)

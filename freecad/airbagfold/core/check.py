@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import AirbagFoldError
-from .fidelity import fidelity_figures
+from .fidelity import fidelity_figures, signed_edge_strain
 from .geometry import element_areas, element_side_lengths
 from .intersect import min_clearance, self_intersections
 from .layered_mesh import KIND_NAMES
@@ -83,6 +83,7 @@ def check_mesh(mesh, spec=None):
     ref_size = float(np.median(element_side_lengths(mesh.reference, mesh.elements).max(axis=1)))
     separation = spec.clearance_separation or 3.0 * max(ref_size, 1e-9)
     pairs = self_intersections(mesh)
+    strains = signed_edge_strain(mesh)
     clearance, (ci, cj) = min_clearance(mesh, separation)
     min_length = spec.min_length or MIN_LENGTH_FRACTION * float(np.median(cl))
     intersecting = np.zeros(mesh.n_elements, dtype=bool)
@@ -114,8 +115,8 @@ def check_mesh(mesh, spec=None):
         "area_change_percent": 100.0 * (total - total_ref) / total_ref,
         "closed": bool(edges["boundary_edges"] == 0 and edges["nonmanifold_edges"] == 0),
         "inconsistent_edges": inconsistent_edge_count(mesh.elements, mesh.n_nodes),
-        "edge_strain": edge_strain(mesh),
-        "fidelity": fidelity_figures(mesh),
+        "edge_strain": edge_strain(mesh, strains),
+        "fidelity": fidelity_figures(mesh, strains),
         "self_intersections": int(len(pairs)),
         "clearance_mm": float(clearance) if np.isfinite(clearance) else None,
         "clearance_nodes": [int(ci), int(cj)],

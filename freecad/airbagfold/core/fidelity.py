@@ -6,6 +6,8 @@ element starts the run under tension, while compressed fabric carries nothing an
 wrinkles. An edge belongs to the highest kind among the elements sharing it (as in
 report.edge_strain); an element counts as strained when one of its edges is.
 """
+from dataclasses import dataclass
+
 import numpy as np
 
 from .geometry import element_areas
@@ -15,28 +17,41 @@ from .topology import edge_incidence
 SHARE_LEVELS = (1.0, 5.0)      # percent: the fabric-area shares reported
 
 
+@dataclass(frozen=True)
+class EdgeStrain:
+    """Every unique edge: its end nodes a, b, strain (l - l_ref) / l_ref and kind (the
+    highest of its elements'); owner / inverse as topology.edge_incidence (the element of
+    each half-edge, the unique edge of each half-edge)."""
+    a: np.ndarray
+    b: np.ndarray
+    strain: np.ndarray
+    kind: np.ndarray
+    owner: np.ndarray
+    inverse: np.ndarray
+
+
 def signed_edge_strain(mesh):
-    """(strain, kind, owner, inverse) of every unique edge: strain = (l - l_ref) / l_ref,
-    kind the highest of its elements', owner / inverse as topology.edge_incidence."""
+    """The EdgeStrain of the mesh against its reference."""
     a, b, owner, inverse = edge_incidence(mesh.elements, mesh.n_nodes)
     kind = np.zeros(len(a), dtype=np.int8)
     np.maximum.at(kind, inverse, mesh.kind[owner])
     length = np.linalg.norm(mesh.positions[a] - mesh.positions[b], axis=1)
     ref = np.linalg.norm(mesh.reference[a] - mesh.reference[b], axis=1)
-    return (length - ref) / np.maximum(ref, 1e-300), kind, owner, inverse
+    return EdgeStrain(a, b, (length - ref) / np.maximum(ref, 1e-300), kind, owner, inverse)
 
 
 def _percentile(values, q):
     return float(100 * np.percentile(values, q)) if len(values) else None
 
 
-def fidelity_figures(mesh):
+def fidelity_figures(mesh, edges=None):
     """JSON-ready figures: per kind the largest and 99th-percentile stretch and compression
     (percent; compression as a negative strain), over all edges the 99th percentile of
     |strain|, the shares of reference fabric area whose elements have an edge with
     |strain| (and with stretch) beyond each SHARE_LEVELS, and the 99th percentile of
-    |element area change|."""
-    strain, kind, owner, inverse = signed_edge_strain(mesh)
+    |element area change|. `edges`: the mesh's signed_edge_strain, if computed already."""
+    edges = edges or signed_edge_strain(mesh)
+    strain, kind, owner, inverse = edges.strain, edges.kind, edges.owner, edges.inverse
     by_kind = {}
     for code, name in KIND_NAMES.items():
         e = strain[kind == code]

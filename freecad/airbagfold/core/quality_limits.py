@@ -11,10 +11,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .fidelity import signed_edge_strain
 from .geometry import element_areas
 from .layered_mesh import KIND_NAMES, KIND_TRANSIENT_BEND
 from .quality import FABRIC_E, FABRIC_NU, FABRIC_RHO, time_step
-from .topology import edge_incidence
 
 
 def _strain_limits():
@@ -44,6 +44,12 @@ def added_mass_percent(mesh, dt_target, limits=ResultLimits()):
     return float(100.0 * extra.sum() / mass.sum()), dt
 
 
+def flat_time_step(flat, limits=ResultLimits()):
+    """The least shell time step (s) of the flat bag `flat` (its rim strip sets it)."""
+    return float(time_step(flat.positions, flat.elements, limits.E, limits.rho,
+                           limits.nu).min())
+
+
 def solver_readiness(mesh, dt_flat, limits=ResultLimits()):
     """The time-step figures of the mesh against the flat bag's least time step `dt_flat`
     (s): its own least time step and element, the elements below dt_flat, and the mass
@@ -57,12 +63,8 @@ def solver_readiness(mesh, dt_flat, limits=ResultLimits()):
 
 def _worst_edges(mesh):
     """Per kind name: (strain percent, midpoint) of the edge with the largest |strain|."""
-    a, b, owner, inverse = edge_incidence(mesh.elements, mesh.n_nodes)
-    kind = np.zeros(len(a), dtype=np.int8)
-    np.maximum.at(kind, inverse, mesh.kind[owner])
-    length = np.linalg.norm(mesh.positions[a] - mesh.positions[b], axis=1)
-    ref = np.linalg.norm(mesh.reference[a] - mesh.reference[b], axis=1)
-    strain = (length - ref) / np.maximum(ref, 1e-300)
+    edges = signed_edge_strain(mesh)
+    strain, kind, a, b = edges.strain, edges.kind, edges.a, edges.b
     out = {}
     for code, name in KIND_NAMES.items():
         sel = np.nonzero(kind == code)[0]
@@ -77,10 +79,9 @@ def _at(point):
     return "at ({:.1f}, {:.1f}, {:.1f}) mm".format(*point)
 
 
-def result_warnings(mesh, figures, dt_flat, limits=ResultLimits()):
+def result_warnings(mesh, figures, ready, limits=ResultLimits()):
     """Warnings (dicts: limit, value, allowed, where, message) for the limits the mesh
-    exceeds; `figures` is core.check's figures of it, `dt_flat` the flat bag's least time
-    step (s)."""
+    exceeds; `figures` is core.check's figures of it, `ready` its solver_readiness."""
     found = []
 
     def warn(limit, value, allowed, where, message):
@@ -105,8 +106,8 @@ def result_warnings(mesh, figures, dt_flat, limits=ResultLimits()):
     if figures["self_intersections"]:
         warn("self_intersections", figures["self_intersections"], 0, None,
              f"{figures['self_intersections']} element pairs intersect")
-    ready = solver_readiness(mesh, dt_flat, limits)
     added, k = ready["added_mass_percent"], ready["min_time_step_element"]
+    dt_flat = ready["flat_time_step_s"]
     if added > limits.added_mass_percent:
         centre = mesh.positions[mesh.elements[k][mesh.elements[k] >= 0]].mean(axis=0)
         warn("added_mass_percent", added, limits.added_mass_percent, centre,

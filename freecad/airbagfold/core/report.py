@@ -1,12 +1,12 @@
 """The figures a CAE engineer checks on a bag mesh: counts, area, closedness, quality."""
 import numpy as np
 
-from .fidelity import fidelity_figures
+from .fidelity import fidelity_figures, signed_edge_strain
 from .geometry import element_areas, enclosed_volume
 from .halfedge import manifold_report
 from .layered_mesh import KIND_FLAT, KIND_NAMES, KIND_TRANSIENT, PART_NAMES
 from .quality import quality_summary
-from .topology import (duplicate_node_pairs, edge_incidence, edge_use_report,
+from .topology import (duplicate_node_pairs, edge_use_report,
                        inconsistent_edge_count)
 
 
@@ -21,15 +21,11 @@ def layer_count(mesh, tolerance=0.01):
     return int(1 + np.count_nonzero(np.diff(z) > tolerance))
 
 
-def edge_strain(mesh):
+def edge_strain(mesh, edges=None):
     """|l - l_ref| / l_ref of every edge, grouped by the kinds of the elements sharing it: an
     edge counts as flat only when all its elements are flat, else under its connector kind."""
-    a, b, owner, inverse = edge_incidence(mesh.elements, mesh.n_nodes)
-    kind = np.zeros(len(a), dtype=np.int8)
-    np.maximum.at(kind, inverse, mesh.kind[owner])
-    length = np.linalg.norm(mesh.positions[a] - mesh.positions[b], axis=1)
-    ref = np.linalg.norm(mesh.reference[a] - mesh.reference[b], axis=1)
-    strain = np.abs(length - ref) / np.maximum(ref, 1e-300)
+    edges = edges or signed_edge_strain(mesh)
+    strain, kind = np.abs(edges.strain), edges.kind
     out = {}
     for code, name in KIND_NAMES.items():
         sel = strain[kind == code]
@@ -43,6 +39,7 @@ def mesh_report(mesh, duplicate_tolerance=1e-4):
     """A JSON-ready dict describing the mesh against its reference geometry."""
     area = element_areas(mesh.positions, mesh.elements)
     ref_area = element_areas(mesh.reference, mesh.elements)
+    strains = signed_edge_strain(mesh)
     edges = edge_use_report(mesh.elements, mesh.n_nodes)
     flips = inconsistent_edge_count(mesh.elements, mesh.n_nodes)
     closed = edges["boundary_edges"] == 0 and edges["nonmanifold_edges"] == 0
@@ -73,8 +70,8 @@ def mesh_report(mesh, duplicate_tolerance=1e-4):
             "panels": quality_summary(mesh.positions, mesh.elements[flat]),
             "connectors": quality_summary(mesh.positions, mesh.elements[~flat]),
         },
-        "edge_strain": edge_strain(mesh),
-        "fidelity": fidelity_figures(mesh),
+        "edge_strain": edge_strain(mesh, strains),
+        "fidelity": fidelity_figures(mesh, strains),
         "layers": layer_count(mesh),
         "elements_by_kind": {name: int(np.count_nonzero(mesh.kind == code))
                              for code, name in KIND_NAMES.items()},

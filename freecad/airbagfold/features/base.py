@@ -111,6 +111,15 @@ class LayeredMeshStore:
 _cache = {}
 
 
+def upstream_bag_mesh(obj):
+    """The BagMesh `obj` (a mesh feature) is folded from, `obj` itself if it is one; or
+    None."""
+    for item in [obj] + list(obj.OutListRecursive):
+        if getattr(getattr(item, "Proxy", None), "Type", "") == "AirbagFold::BagMesh":
+            return item
+    return None
+
+
 def base_mesh(obj):
     """The layered mesh of obj.Base; an error naming obj when there is none."""
     if obj.Base is None:

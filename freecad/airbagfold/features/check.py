@@ -13,9 +13,9 @@ import numpy as np
 
 from ..core.check import CheckSpec, check_mesh
 from ..core.errors import AirbagFoldError
-from ..core.quality import FABRIC_E, FABRIC_NU, FABRIC_RHO, time_step
-from ..core.quality_limits import ResultLimits, solver_readiness
-from .base import FeatureProxy, LayeredMeshStore, add_property, base_mesh
+from ..core.quality import FABRIC_E, FABRIC_NU, FABRIC_RHO
+from ..core.quality_limits import ResultLimits, flat_time_step, solver_readiness
+from .base import FeatureProxy, LayeredMeshStore, add_property, base_mesh, upstream_bag_mesh
 
 # (property, type, documentation, figure getter)
 RESULTS = (
@@ -90,15 +90,6 @@ def _ready(figures, key):
     return None if ready is None else ready[key]
 
 
-def _flat_bag_mesh(obj):
-    """The layered mesh of the BagMesh obj.Base is folded from (obj.Base itself if it is
-    one), or None."""
-    for item in [obj.Base] + list(obj.Base.OutListRecursive):
-        if getattr(getattr(item, "Proxy", None), "Type", "") == "AirbagFold::BagMesh":
-            return LayeredMeshStore.load(item)
-    return None
-
-
 class Check(FeatureProxy):
     Type = "AirbagFold::Check"
 
@@ -136,12 +127,11 @@ class Check(FeatureProxy):
             figures, _, offending = check_mesh(mesh, self.spec(obj))
         except AirbagFoldError as exc:
             raise AirbagFoldError(f"{obj.Label}: {exc}") from None
-        flat = _flat_bag_mesh(obj)
-        if flat is not None:
+        bag_mesh = upstream_bag_mesh(obj.Base)
+        if bag_mesh is not None:
             limits = ResultLimits(E=float(obj.YoungsModulus), rho=float(obj.Density),
                                   nu=float(obj.PoissonRatio))
-            dt_flat = float(time_step(flat.positions, flat.elements, limits.E, limits.rho,
-                                      limits.nu).min())
+            dt_flat = flat_time_step(LayeredMeshStore.load(bag_mesh), limits)
             figures["solver_readiness"] = solver_readiness(mesh, dt_flat, limits)
             added = figures["solver_readiness"]["added_mass_percent"]
             coarse = getattr(getattr(obj.Base, "Proxy", None), "Type", "") == "AirbagFold::Coarsen"
