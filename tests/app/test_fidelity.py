@@ -135,3 +135,18 @@ def test_the_check_names_the_coarsen_where_it_would_help(tmp_path):
     assert ("FoldedCheck: mass scaling to the flat bag's time step" in text and
             "a Coarsen after Demo003 removes most of the short elements" in text), text[-2000:]
     assert "CoarseCheck: mass scaling" not in text
+
+
+def test_bad_values_of_the_new_calls_are_named_and_change_nothing(doc):
+    bag = api.make_bag(api.disc_outline(300, doc=doc))
+    before = [o.Name for o in doc.Objects]
+    with pytest.raises(api.AirbagFoldError, match="max_elements must be a whole number >= 0, "
+                                                  "got -1"):
+        api.make_bag_mesh(bag, size=15, max_elements=-1)
+    assert [o.Name for o in doc.Objects] == before
+    mesh = api.make_bag_mesh(bag, size=15)
+    doc.recompute()
+    with pytest.raises(api.AirbagFoldError, match="pressure must be greater than 0 MPa, got 0"):
+        api.inflated_volume(mesh, pressure=0)
+    with pytest.raises(api.AirbagFoldError, match="no BagMesh upstream"):
+        api.flat_bag(bag)
