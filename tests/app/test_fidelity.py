@@ -49,34 +49,40 @@ def _target(figure, limit, measured):
                              f"deck (coarsened; PyPI Gmsh mesh) measures {measured}")
 
 
-@_target("fabric with an edge |e| > 5 %", "1 % of the area", "7.1 %")
+@_target("fabric with an edge |e| > 5 %", "1 % of the area", "6.8 %")
 def test_little_fabric_strained_over_5_percent(demo):
     assert demo[1]["share_over_5"] <= 1.0
 
 
-@_target("fabric with an edge |e| > 1 %", "15 % of the area", "32.9 %")
+@_target("fabric with an edge |e| > 1 %", "15 % of the area", "20.6 %")
 def test_most_fabric_strained_under_1_percent(demo):
     assert demo[1]["share_over_1"] <= 15.0
 
 
-@_target("largest stretch anywhere", "30 %", "127.8 % (a transient bend)")
+@_target("largest stretch anywhere", "30 %", "130.6 % (a transient patch at a flap tip)")
 def test_no_edge_stretched_over_30_percent(demo):
     assert demo[1]["stretch_max"] <= 30.0
 
 
-@_target("largest stretch outside transient bends", "10 %", "20.0 % (a transient patch)")
+def test_earlier_bends_crossed_by_a_new_one_stretched_at_most_30_percent(demo):
+    """Where a new bend crosses an earlier one (transient bends), the fabric may stretch up
+    to 30 %: the tension-free attempt holds the crossed U on its outermost layer's rate."""
+    assert demo[0]["fidelity"]["by_kind"]["transient bend"]["stretch_max_percent"] <= 30.0
+
+
+@_target("largest stretch outside transient bends", "10 %", "130.6 % (a transient patch at a flap tip)")
 def test_no_edge_but_transient_bends_stretched_over_10_percent(demo):
     kinds = demo[0]["fidelity"]["by_kind"]
     assert max(v["stretch_max_percent"] for k, v in kinds.items()
                if k != "transient bend") <= 10.0
 
 
-@_target("stretch of the rim part's edges", "10 %", "11.6 %")
+@_target("stretch of the rim part's edges", "10 %", "43.1 %")
 def test_rim_stretched_at_most_10_percent(demo):
     assert demo[1]["rim_stretch_max"] <= 10.0
 
 
-@_target("99th percentile of |e| over all edges", "5 %", "27.1 %")
+@_target("99th percentile of |e| over all edges", "5 %", "30.9 %")
 def test_strain_p99_at_most_5_percent(demo):
     assert demo[1]["abs_p99"] <= 5.0
 

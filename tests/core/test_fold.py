@@ -9,6 +9,7 @@ from freecad.airbagfold.core import geometry, topology
 from freecad.airbagfold.core.bag_assembly import assemble_bag
 from freecad.airbagfold.core.errors import AirbagFoldError
 from freecad.airbagfold.core.fold import FLAT_STRAIN, FoldSpec, fold
+from freecad.airbagfold.core.fold.rate_field import outermost_rate
 from freecad.airbagfold.core.layered_mesh import (KIND_BEND, KIND_TRANSIENT_BEND, PART_RIM,
                                                   is_bend)
 from freecad.airbagfold.core.report import edge_strain, layer_count
@@ -455,3 +456,13 @@ def test_a_fold_that_cannot_keep_the_area_is_refused(bag, lines):
         return
     assert_valid(mesh, bag)
     assert abs(area(mesh) / area(bag) - 1) <= 0.01
+
+
+def test_outermost_rate_holds_each_joint_on_its_outer_layer():
+    """A joint's nodes (those tied to one another) all take the largest isometric rate
+    among them, that of the joint's outermost layer; nodes not held keep their own."""
+    radius = np.array([1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0])
+    held = np.array([True, True, True, True, True, False, True])
+    ties = (np.array([0, 1, 3]), np.array([1, 2, 4]))
+    assert outermost_rate(radius, held, ties).tolist() == [3.0, 3.0, 3.0, 5.0, 5.0, 6.0, 7.0]
+    assert outermost_rate(radius, held, None).tolist() == radius.tolist()

@@ -44,6 +44,34 @@ def _percentile(values, q):
     return float(100 * np.percentile(values, q)) if len(values) else None
 
 
+def strained_shares(mesh, edges=None):
+    """Percent of the reference fabric area whose elements have an edge with |strain|,
+    and with stretch, beyond each SHARE_LEVELS: {"over_1_percent": ..., ...}."""
+    edges = edges or signed_edge_strain(mesh)
+    owner, per_half = edges.owner, edges.strain[edges.inverse]
+    ref_area = element_areas(mesh.reference, mesh.elements)
+    worst_abs = np.zeros(mesh.n_elements)
+    worst_stretch = np.zeros(mesh.n_elements)
+    np.maximum.at(worst_abs, owner, np.abs(per_half))
+    np.maximum.at(worst_stretch, owner, per_half)
+    total = float(ref_area.sum())
+    shares = {}
+    for level in SHARE_LEVELS:
+        shares[f"over_{level:g}_percent"] = float(
+            100 * ref_area[worst_abs > level / 100].sum() / total)
+        shares[f"stretched_over_{level:g}_percent"] = float(
+            100 * ref_area[worst_stretch > level / 100].sum() / total)
+    return shares
+
+
+def strain_cost(mesh):
+    """What the fold minimises between its attempts: percent of the fabric strained over
+    5 % either way plus percent stretched over 1 % (stretch counts twice: a solver starts
+    stretched fabric under tension, compressed fabric only wrinkles)."""
+    shares = strained_shares(mesh)
+    return shares["over_5_percent"] + shares["stretched_over_1_percent"]
+
+
 def fidelity_figures(mesh, edges=None):
     """JSON-ready figures: per kind the largest and 99th-percentile stretch and compression
     (percent; compression as a negative strain), over all edges the 99th percentile of
@@ -51,7 +79,7 @@ def fidelity_figures(mesh, edges=None):
     |strain| (and with stretch) beyond each SHARE_LEVELS, and the 99th percentile of
     |element area change|. `edges`: the mesh's signed_edge_strain, if computed already."""
     edges = edges or signed_edge_strain(mesh)
-    strain, kind, owner, inverse = edges.strain, edges.kind, edges.owner, edges.inverse
+    strain, kind = edges.strain, edges.kind
     by_kind = {}
     for code, name in KIND_NAMES.items():
         e = strain[kind == code]
@@ -62,19 +90,9 @@ def fidelity_figures(mesh, edges=None):
             "stretch_p99_percent": _percentile(np.maximum(e, 0.0), 99) or 0.0,
             "compression_max_percent": -float(100 * squeeze.max()) if len(squeeze) else 0.0,
             "compression_p99_percent": -(_percentile(np.maximum(-e, 0.0), 99) or 0.0)}
+    shares = strained_shares(mesh, edges)
     ref_area = element_areas(mesh.reference, mesh.elements)
     area = element_areas(mesh.positions, mesh.elements)
-    worst_abs = np.zeros(mesh.n_elements)
-    worst_stretch = np.zeros(mesh.n_elements)
-    np.maximum.at(worst_abs, owner, np.abs(strain[inverse]))
-    np.maximum.at(worst_stretch, owner, strain[inverse])
-    total = float(ref_area.sum())
-    shares = {}
-    for level in SHARE_LEVELS:
-        shares[f"over_{level:g}_percent"] = float(
-            100 * ref_area[worst_abs > level / 100].sum() / total)
-        shares[f"stretched_over_{level:g}_percent"] = float(
-            100 * ref_area[worst_stretch > level / 100].sum() / total)
     change = np.abs(area - ref_area) / np.maximum(ref_area, 1e-300)
     return {"by_kind": by_kind,
             "abs_p99_percent": _percentile(np.abs(strain), 99),

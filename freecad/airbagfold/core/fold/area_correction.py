@@ -42,7 +42,7 @@ def keep_area(folded, max_step, joined, share):
     defect *= share
     if abs(defect) <= AREA_TOLERANCE * reference_area or not free.any():
         return positions, rho, abs(defect) / reference_area
-    a, b, weight, _, _ = rate_edges(cut.positions, sub, cut.kind[touching], radius, t,
+    a, b, weight, _, _, _ = rate_edges(cut.positions, sub, cut.kind[touching], radius, t,
                                     joined)
     keep = free[a] | free[b]
     a, b, weight = a[keep], b[keep], weight[keep]

@@ -9,6 +9,7 @@ from dataclasses import replace
 import numpy as np
 
 from ..errors import AirbagFoldError
+from ..fidelity import strain_cost
 from ..geometry import element_areas, element_side_strains
 from ..layered_mesh import KIND_BEND, KIND_FLAT, KIND_TRANSIENT
 from ..report import edge_strain
@@ -20,7 +21,8 @@ from .mapping import Attempt, FoldTask, fold_cut
 from .patch_relaxation import relax_patches
 from .penetration import near_line, penetrates, penetrating_pairs
 from .spec import (ACROSS, AREA_KEPT, CONNECTOR_PULLS, KEPT_SHARE_PULLS, KEPT_SHARE_STEPS,
-                   MAX_AREA_CHANGE, MAX_STRETCH, NESTED, RELAX_PAIRS)
+                   MAX_AREA_CHANGE, MAX_STRETCH, NESTED, OUTERMOST_GAIN, OUTERMOST_PULL,
+                   RELAX_PAIRS)
 
 
 def fold(mesh, spec, check_penetration=True):
@@ -153,6 +155,7 @@ def _fold_at(task, check_penetration, last_resort):
         good = [g for g, e in zip(good, stretch) if e <= MAX_STRETCH]
     if good:
         out = good[0][0] if len(good) == 1 else _best(good)   # rolling or holding bends
+        out = _tension_free(task, check_penetration, out)
         change = signed_area_change(out)
         if last_resort and abs(change) > MAX_AREA_CHANGE:
             raise AirbagFoldError(
@@ -169,6 +172,19 @@ def _fold_at(task, check_penetration, last_resort):
         f"the fold would make the fabric penetrate itself ({len(pairs)} element pairs "
         f"intersect, the first near ({where[0]:.1f}, {where[1]:.1f}, {where[2]:.1f}) mm); "
         + (_package_hint(mesh, spec) or "try a larger width or another fold line"))
+
+
+def _tension_free(task, check_penetration, chosen):
+    """`chosen`, or the tension-free attempt if it strains clearly less fabric: its
+    connectors held on their outermost layer's rate (rate_field.outermost_rate), so that
+    no layer is stretched to meet an inner one; kept only if it keeps the area, does not
+    penetrate and leaves at most OUTERMOST_GAIN of `chosen`'s strain cost."""
+    out, _, change = _fold_with(task, Attempt(OUTERMOST_PULL, outermost=True))
+    if out is None or change > AREA_KEPT or _stretch(out, task.mesh) > MAX_STRETCH:
+        return chosen
+    if check_penetration and penetrates(out, task.mesh, task.spec, task.element_size):
+        return chosen
+    return out if strain_cost(out) <= OUTERMOST_GAIN * strain_cost(chosen) else chosen
 
 
 def _kept_share(task, check_penetration):

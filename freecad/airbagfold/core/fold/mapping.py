@@ -40,6 +40,7 @@ class Attempt:
                                 # it is wrapped into the bend like the rest)
     joined: int = 0             # earlier bends joined: 0, ACROSS or NESTED (rate_edges)
     area_share: float = 1.0     # share of the area defect restored (area_correction.py)
+    outermost: bool = False     # connectors held on their outermost layer's rate (rate_field)
 
 
 @dataclass(frozen=True)
@@ -143,7 +144,7 @@ def fold_cut(task, attempt):
         # fabric riding a rolling bend's path is mapped by the bend
         free, held = unfree(mesh, free, held, in_bend_nodes)
     problem = RateProblem(mesh, radius_eff, moving, bend_zone, t, attempt.connector_pull,
-                          exclude, attempt.joined)
+                          exclude, attempt.joined, attempt.outermost)
     rho, free = solve_unbent(problem, free, held, n_rows)
     for bend in bends:
         bend.set_rho(v, z, rho, tol)

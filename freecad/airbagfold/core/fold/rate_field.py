@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
+from scipy.sparse.csgraph import connected_components
 from scipy.sparse.linalg import splu
 from scipy.spatial import cKDTree
 
@@ -37,7 +38,8 @@ def rate_edges(positions, elements, kinds, radius_eff, along_t=None, joined=Fals
     stiff); across connectors (rim strip, earlier bends) node pairs are tied much stiffer.
     joined: earlier bends also tied along their oblique pieces, and (NESTED) to the bends
     nested with them (docs/method.md, "The attempt ladder").
-    Returns a, b, weight, the connector nodes (mask) and the element areas."""
+    Returns a, b, weight, the connector nodes (mask), the element areas and the tied node
+    pairs (pa, pb; None without connectors)."""
     n = len(positions)
     a, b, owner, inverse = edge_incidence(elements, n)
     length = np.maximum(np.linalg.norm(positions[a] - positions[b], axis=1), 1e-300)
@@ -45,6 +47,7 @@ def rate_edges(positions, elements, kinds, radius_eff, along_t=None, joined=Fals
     weight = np.bincount(inverse, 0.5 * area[owner], len(a)) / length ** 2
     connector_el = (kinds == KIND_RIM) | is_bend(kinds)
     conn_nodes = np.zeros(n, dtype=bool)
+    ties = None
     if connector_el.any():
         # across a connector: any two nodes of one connector element between which the
         # height changes steeply (sides and diagonals, so that slivers tie up too)
@@ -82,10 +85,29 @@ def rate_edges(positions, elements, kinds, radius_eff, along_t=None, joined=Fals
             near = cKDTree(positions[bend_nodes]).query_pairs(reach, output_type="ndarray")
             pa = np.concatenate([pa, bend_nodes[near[:, 0]]])
             pb = np.concatenate([pb, bend_nodes[near[:, 1]]])
+        ties = (pa, pb)
         tie = CONNECTOR_STIFFNESS * np.median(weight) * np.ones(len(pa))
         a, b, weight = (np.concatenate([a, pa]), np.concatenate([b, pb]),
                         np.concatenate([weight, tie]))
-    return a, b, weight, conn_nodes, area
+    return a, b, weight, conn_nodes, area, ties
+
+
+def outermost_rate(radius_eff, held, ties):
+    """Each held connector node's target: the largest isometric rate among the held nodes
+    tied to it (a connector's cross-section, and its run along t where it crosses the
+    line), that of its outermost layer; every other node keeps its own.  Fabric is
+    tension-only: held there, the outer layer bends isometrically and the inner ones take
+    up the stagger as compression instead of stretching the outer one."""
+    target = radius_eff.copy()
+    if ties is None or not held.any():
+        return target
+    n = len(radius_eff)
+    graph = sp.coo_matrix((np.ones(len(ties[0])), ties), shape=(n, n))
+    labels = connected_components(graph, directed=False)[1]
+    largest = np.full(labels.max() + 1, -np.inf)
+    np.maximum.at(largest, labels[held], radius_eff[held])
+    target[held] = largest[labels[held]]
+    return target
 
 
 def coupled(diag, ia, ib, weight):
@@ -106,7 +128,7 @@ def spd_factor(matrix):
 
 
 def solve_rho(mesh, radius_eff, moving, bend_zone, connector_pull=1e2, exclude=None,
-              along_t=None, free=None, held=None, joined=False):
+              along_t=None, free=None, held=None, joined=False, outermost=False):
     """The rate field rho (mm) on every node.
 
     Least squares over the moving part: rho's gradient along every edge (the shear and
@@ -117,7 +139,8 @@ def solve_rho(mesh, radius_eff, moving, bend_zone, connector_pull=1e2, exclude=N
     free, held (see unbent.py): nodes without any pull, and the connector nodes
     pulled (by default all).  joined (ACROSS, NESTED): earlier bends keep one rate across
     their rows and across the line, and with NESTED nested bends share it
-    (docs/method.md, "The attempt ladder").
+    (docs/method.md, "The attempt ladder").  outermost: connectors pulled to the rate of
+    their outermost layer instead of their own (see outermost_rate).
     """
     n = mesh.n_nodes
     rho = radius_eff.copy()
@@ -129,8 +152,9 @@ def solve_rho(mesh, radius_eff, moving, bend_zone, connector_pull=1e2, exclude=N
     if exclude is not None:
         touching &= ~exclude              # rolling bends: their layers keep their own rho
     elements = el_all[touching]
-    a, b, weight, conn_nodes, area = rate_edges(mesh.positions, elements, mesh.kind[touching],
-                                                 radius_eff, along_t, joined)
+    a, b, weight, conn_nodes, area, ties = rate_edges(mesh.positions, elements,
+                                                       mesh.kind[touching], radius_eff,
+                                                       along_t, joined)
     keep = moving[a] & moving[b]
     ring_edges = (a[~keep], b[~keep], weight[~keep]) if joined else None
     a, b, weight = a[keep], b[keep], weight[keep]
@@ -153,7 +177,9 @@ def solve_rho(mesh, radius_eff, moving, bend_zone, connector_pull=1e2, exclude=N
         conn_nodes = held
     pull = np.where(conn_nodes[moving], connector_pull, pull)
     diag = pull + np.bincount(ia, weight, m) + np.bincount(ib, weight, m)
-    rhs = pull * radius_eff[moving]
+    target = outermost_rate(radius_eff, conn_nodes & moving, ties) if outermost \
+        else radius_eff
+    rhs = pull * target[moving]
     matrix = coupled(diag, ia, ib, weight)
     values = spd_factor(matrix).solve(rhs)
     # the bend, wherever this leaves it within PATCH_DEVIATION of its isometric rate,
@@ -217,8 +243,9 @@ class RateProblem:
     connector_pull: float       # pull of the connectors toward their own rate
     exclude: np.ndarray         # elements left out (rolling bends), or None
     joined: int                 # earlier bends joined: 0, ACROSS or NESTED
+    outermost: bool = False     # connectors held on their outermost layer's rate
 
     def solve(self, free=None, held=None):
         return solve_rho(self.mesh, self.isometric, self.moving, self.bend_zone,
                          self.connector_pull, self.exclude, self.across, free, held,
-                         self.joined)
+                         self.joined, self.outermost)
