@@ -56,7 +56,7 @@ def nodes_of(unv):
 
 
 def measure(command, geo, mesh, runs):
-    from freecad.airbagfold.core import gmsh_process
+    from freecad.airbagfold.meshing import gmsh_process
     job = gmsh_process.GmshRun(("-", geo), mesh, timeout=300, cwd=os.path.dirname(geo))
     seconds, crashes, meshes, nodes = [], 0, collections.Counter(), collections.Counter()
     for _ in range(runs):
@@ -84,7 +84,7 @@ def main():
     if args.runs < 1:
         parser.error("--runs must be at least 1")
     from freecad.airbagfold import gmsh_mesher
-    from freecad.airbagfold.core import gmsh_process
+    from freecad.airbagfold.meshing import gmsh_process
     folder = tempfile.mkdtemp(prefix="airbagfold-gmsh-benchmark-")
     try:
         script, mesh = demo_input(folder, args.size)

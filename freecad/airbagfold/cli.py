@@ -15,7 +15,7 @@ def _stop_on_signals():
     unwinds (its staging folder removed), and main() prints one line. Returns the list the
     handler puts the signal into (a feature's execute that the signal interrupts ends in
     FreeCAD's error state, and the list tells main that it was the signal)."""
-    from .core import gmsh_process
+    from .meshing import gmsh_process
     seen = []
 
     def stop(signum, _frame):
@@ -73,7 +73,7 @@ def main(argv=None):
         from .plan_runner import run_plan
         try:
             if args.gmsh:
-                from .core.gmsh_process import gmsh_command
+                from .meshing.gmsh_process import gmsh_command
                 gmsh_command(args.gmsh)                # an unknown choice fails now
             plan = load_plan(args.plan)
             report = run_plan(plan, args.out, pictures=not args.no_pictures,

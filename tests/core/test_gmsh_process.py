@@ -4,7 +4,7 @@ import time
 
 import pytest
 
-from freecad.airbagfold.core import gmsh_process
+from freecad.airbagfold.meshing import gmsh_process
 from freecad.airbagfold.core.errors import AirbagFoldError
 
 # A disc meshed finely enough to keep any Gmsh busy for minutes.

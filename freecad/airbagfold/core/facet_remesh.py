@@ -29,7 +29,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
-from . import gmsh_process
+from ..meshing import gmsh_process
 from .errors import AirbagFoldError
 from .geometry import element_normals, element_vector_areas
 from .quality import characteristic_length

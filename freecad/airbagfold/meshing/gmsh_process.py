@@ -24,7 +24,7 @@ import threading
 import time
 from dataclasses import dataclass, field
 
-from .errors import AirbagFoldError
+from ..core.errors import AirbagFoldError
 
 CHOICES = ("pypi", "system")
 DEFAULT_CHOICE = "pypi"     # benchmarks/gmsh_benchmark.py: no crash and one mesh in 200 runs

@@ -1,0 +1,1 @@
+"""Gmsh outside the core: running it as a child process (gmsh_process)."""
