@@ -34,6 +34,7 @@ def coarsen_bag(path, size, rows=None, remesh=True):
     from freecad.airbagfold.core.geometry import element_areas
     from freecad.airbagfold.core.layered_mesh import KIND_NAMES, KIND_RIM, LayeredMesh
     from freecad.airbagfold.core.quality import characteristic_length
+    from freecad.airbagfold.meshing.script_mesher import script_mesher
     flat = LayeredMesh.load(path)
     folded = flat
     for p, d, side, sense in PAPER_FOLDS:
@@ -41,7 +42,8 @@ def coarsen_bag(path, size, rows=None, remesh=True):
         folded = fold(folded, FoldSpec(p, d, 4.0, side, sense, **extra))
     started = time.perf_counter()
     extra = {} if rows is None else {"bend_rows": rows}
-    coarse, _ = coarsen(folded, CoarsenSpec(target_size=size, remesh=remesh, **extra))
+    coarse, _ = coarsen(folded, CoarsenSpec(target_size=size, remesh=remesh, **extra),
+                        mesh_scripts=script_mesher())
     seconds = time.perf_counter() - started
     not_rim = coarse.kind != KIND_RIM
     area = element_areas(coarse.positions, coarse.elements).sum()

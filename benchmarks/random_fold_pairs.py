@@ -29,6 +29,7 @@ from freecad.airbagfold.core.quality import characteristic_length  # noqa: E402
 from freecad.airbagfold.core.errors import AirbagFoldError  # noqa: E402
 from freecad.airbagfold.core.fold import FoldSpec, fold  # noqa: E402
 from freecad.airbagfold.core.intersect import self_intersections  # noqa: E402
+from freecad.airbagfold.meshing.script_mesher import script_mesher  # noqa: E402
 from meshes import two_panels  # noqa: E402
 
 
@@ -82,7 +83,7 @@ def main():
             print(f"pair {k}: area change {100 * change:+.3f} % (lines {'; '.join(lines)})")
         if args.coarsen and valid:
             try:
-                coarse, _ = coarsen(mesh, CoarsenSpec(10.0))
+                coarse, _ = coarsen(mesh, CoarsenSpec(10.0), mesh_scripts=script_mesher())
             except AirbagFoldError as exc:
                 print(f"pair {k}: coarsening refused: {exc} (lines {'; '.join(lines)})")
                 counts["coarsen refused"] += 1

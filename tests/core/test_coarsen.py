@@ -12,9 +12,11 @@ from freecad.airbagfold.core.errors import AirbagFoldError
 from freecad.airbagfold.core.fold import FoldSpec, fold
 from freecad.airbagfold.core.intersect import min_clearance, self_intersections
 from freecad.airbagfold.core.layered_mesh import KIND_RIM
+from freecad.airbagfold.meshing.script_mesher import script_mesher
 from meshes import two_panels
 
 GAP = 0.4
+MESH_SCRIPTS = script_mesher()      # the re-mesh's Gmsh, the default one
 
 
 def polygons(mesh):
@@ -58,7 +60,7 @@ def folded_bag():
 
 @pytest.fixture(scope="module")
 def coarse(folded_bag):
-    return coarsen(folded_bag, CoarsenSpec(10.0))
+    return coarsen(folded_bag, CoarsenSpec(10.0), mesh_scripts=MESH_SCRIPTS)
 
 
 def test_coarsening_removes_elements_and_keeps_the_fabric(folded_bag, coarse):
@@ -110,7 +112,8 @@ def oblique_bag():
 @pytest.mark.parametrize("which", ["folded", "oblique"])
 def test_nodes_keep_or_take_their_exact_reference(which, folded_bag, coarse, oblique_bag):
     folded_bag, (out, info) = ((folded_bag, coarse) if which == "folded"
-                               else (oblique_bag, coarsen(oblique_bag, CoarsenSpec(10.0))))
+                               else (oblique_bag, coarsen(oblique_bag, CoarsenSpec(10.0),
+                                                          mesh_scripts=MESH_SCRIPTS)))
     # an output node is an input node, position and reference together, or a node moved
     # within the fabric or made by the facet re-mesh whose reference is that of the
     # material point it lies on
@@ -152,7 +155,7 @@ def test_coarse_bag_does_not_penetrate_and_keeps_clearance(folded_bag, coarse):
 def test_a_regular_mesh_is_left_alone():
     pos, el = two_panels(12, 8, 120.0, 80.0, GAP)
     bag = assemble_bag(pos, el, gap=GAP, size=10.0)
-    out, _ = coarsen(bag, CoarsenSpec(10.0))
+    out, _ = coarsen(bag, CoarsenSpec(10.0), mesh_scripts=MESH_SCRIPTS)
     assert out.n_elements == bag.n_elements
     assert np.array_equal(out.elements, bag.elements)
 
@@ -165,7 +168,7 @@ def test_quads_stay_quads_on_a_quad_bag_with_slivers():
     pos = pos.copy()
     pos[near, 0] = xs[11] + 0.25            # column 11..12 becomes 0.25 mm wide
     bag = assemble_bag(pos, el, gap=GAP, size=10.0)
-    out, _ = coarsen(bag, CoarsenSpec(10.0))
+    out, _ = coarsen(bag, CoarsenSpec(10.0), mesh_scripts=MESH_SCRIPTS)
     assert np.all(out.elements[:, 3] >= 0)              # quads only, as the input
     assert out.n_elements < bag.n_elements
     assert edge_faults(polygons(out)) == (0, 0)
@@ -181,7 +184,12 @@ def test_quads_stay_quads_on_a_quad_bag_with_slivers():
 ])
 def test_bad_values_are_refused(folded_bag, kwargs, message):
     with pytest.raises(AirbagFoldError, match=message):
-        coarsen(folded_bag, CoarsenSpec(**kwargs))
+        coarsen(folded_bag, CoarsenSpec(**kwargs), mesh_scripts=MESH_SCRIPTS)
+
+
+def test_a_remesh_without_a_mesher_is_refused(folded_bag):
+    with pytest.raises(TypeError, match="needs mesh_scripts"):
+        coarsen(folded_bag, CoarsenSpec(10.0))
 
 
 def zigzag(bag):
@@ -205,7 +213,7 @@ def test_other_fold_sequences_coarsen_safely(folds):
     from independent_intersect import min_clearance as independent_clearance
     pos, el = two_panels(30, 20, 300.0, 200.0, GAP)
     folded = folds(assemble_bag(pos, el, gap=GAP, size=10.0))
-    out, _ = coarsen(folded, CoarsenSpec(10.0))
+    out, _ = coarsen(folded, CoarsenSpec(10.0), mesh_scripts=MESH_SCRIPTS)
     polys = polygons(out)
     assert edge_faults(polys) == (0, 0)
     assert out.n_elements <= folded.n_elements
@@ -230,7 +238,7 @@ def test_no_speck_sets_the_time_step():
                                          (92.68, -3.379, "right", "anticlockwise")):
         d = (np.cos(np.radians(degrees)), np.sin(np.radians(degrees)))
         mesh = fold(mesh, FoldSpec((-d[1] * offset, d[0] * offset), d, 2.0, side, sense))
-    out, _ = coarsen(mesh, CoarsenSpec(10.0))
+    out, _ = coarsen(mesh, CoarsenSpec(10.0), mesh_scripts=MESH_SCRIPTS)
     assert edge_faults(polygons(out)) == (0, 0)
     assert len(self_intersections(out)) == 0
     assert min_char_length(out.positions, polygons(out)) > 0.05
@@ -245,7 +253,7 @@ def test_a_seam_segment_beside_a_seam_node_goes():
     pos, el = two_panels(30, 20, 300.0, 200.0, GAP)
     folded = fold(assemble_bag(pos, el, gap=GAP, size=10.0),
                   FoldSpec((45.0, 0.0), (0.0, 1.0), 4.0, "right", "clockwise"))
-    out, _ = coarsen(folded, CoarsenSpec(10.0))
+    out, _ = coarsen(folded, CoarsenSpec(10.0), mesh_scripts=MESH_SCRIPTS)
     polys = polygons(out)
     assert edge_faults(polys) == (0, 0)
     assert len(self_intersections(out)) == 0
@@ -261,7 +269,7 @@ def test_progress_hears_of_every_stage(folded_bag, coarse):
     """progress(fraction, message) hears of the re-mesh and the merges, fractions rising
     from 0 to 1, and the result is the same as without it."""
     heard = []
-    out, _ = coarsen(folded_bag, CoarsenSpec(10.0),
+    out, _ = coarsen(folded_bag, CoarsenSpec(10.0), mesh_scripts=MESH_SCRIPTS,
                      progress=lambda fraction, message: heard.append((fraction, message)))
     fractions = [f for f, _ in heard]
     assert fractions[0] == 0.0 and fractions[-1] == 1.0

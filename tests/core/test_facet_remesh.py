@@ -1,15 +1,16 @@
-"""The planar-facet re-mesh (core/facet_remesh.py) through real Gmsh: it keeps the fabric's
+"""The planar-facet re-mesh (core/facet_remesh/) through real Gmsh: it keeps the fabric's
 surface and references and replaces the fold's slivers."""
 import numpy as np
 import pytest
 
 from freecad.airbagfold.core.bag_assembly import assemble_bag
-from freecad.airbagfold.core.facet_remesh import planar_facets, remesh_facets
+from freecad.airbagfold.core.facet_remesh import driver, planar_facets, remesh_facets
 from freecad.airbagfold.core.fold import FoldSpec, fold
 from freecad.airbagfold.core.intersect import self_intersections
 from freecad.airbagfold.core.layered_mesh import KIND_RIM, kind_family
 from freecad.airbagfold.core.quality import characteristic_length
 from freecad.airbagfold.core.topology import edge_use_report, inconsistent_edge_count
+from freecad.airbagfold.meshing.script_mesher import script_mesher
 
 from meshes import two_panels
 from test_coarsen import fan_area, polygons, reference_at
@@ -26,7 +27,7 @@ def oblique():
 
 @pytest.fixture(scope="module")
 def remeshed(oblique):
-    return remesh_facets(oblique, 10.0)
+    return remesh_facets(oblique, 10.0, script_mesher())
 
 
 def test_facets_are_planar_pieces_of_one_part_and_kind(oblique):
@@ -82,7 +83,7 @@ def test_remesh_replaces_slivers_without_refining(oblique, remeshed):
 def test_a_bag_without_refinement_is_left_alone():
     pos, el = two_panels(10, 8, 100.0, 80.0, GAP)
     bag = assemble_bag(pos, el, gap=GAP, size=10.0)
-    out, info = remesh_facets(bag, 10.0)
+    out, info = remesh_facets(bag, 10.0, script_mesher())
     assert info["facets"] == 0
     assert np.array_equal(out.elements, bag.elements)
 
@@ -90,16 +91,15 @@ def test_a_bag_without_refinement_is_left_alone():
 def test_missing_gmsh_is_named(oblique):
     from freecad.airbagfold.core.errors import AirbagFoldError
     with pytest.raises(AirbagFoldError, match="cannot run Gmsh .* as '/nonexistent/gmsh'"):
-        remesh_facets(oblique, 10.0, gmsh="/nonexistent/gmsh")
+        remesh_facets(oblique, 10.0, script_mesher("/nonexistent/gmsh"))
 
 
 def test_facets_meshed_one_script_each_join_into_one_surface(oblique, remeshed, monkeypatch):
     """Facets meshed by Gmsh runs of their own (here one facet per script) share the new
     points along the chains between them: the same closed surface, area and element count
     as one script per panel."""
-    from freecad.airbagfold.core import facet_remesh
-    monkeypatch.setattr(facet_remesh, "SCRIPT_ELEMENTS", 1e-9)
-    out, info = remesh_facets(oblique, 10.0)
+    monkeypatch.setattr(driver, "SCRIPT_ELEMENTS", 1e-9)
+    out, info = remesh_facets(oblique, 10.0, script_mesher())
     together, _ = remeshed
     assert info["facets"] == remeshed[1]["facets"] > 5
     assert edge_use_report(out.elements, out.n_nodes)["boundary_edges"] == 0

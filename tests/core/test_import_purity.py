@@ -1,4 +1,5 @@
-"""The core and the writers run in plain Python: no FreeCAD, no Qt."""
+"""The core and the writers run in plain Python: no FreeCAD, no Qt; the core runs no
+process."""
 import subprocess
 import sys
 
@@ -20,8 +21,25 @@ def test_core_and_io_import_without_freecad_or_qt():
             "import freecad.airbagfold.io.radioss, freecad.airbagfold.io.abaqus\n"
             "import freecad.airbagfold.io.nastran, freecad.airbagfold.io.vtk\n"
             "bad = [m for m in sys.modules if m.split('.')[0] in "
-            "('FreeCAD', 'FreeCADGui', 'Part', 'Fem', 'PySide', 'PySide2', 'PyQt5')]\n"
-            "print(bad); sys.exit(1 if bad else 0)\n")
-    result = subprocess.run([sys.executable, "-c", code], cwd=REPO, capture_output=True,
+            "('FreeCAD', 'FreeCADGui', 'Part', 'Fem', 'PySide', 'PySide2', 'PyQt5')]\n")
+    _assert_nothing_bad(code)
+
+
+def test_core_runs_no_process():
+    """Every core module imports without subprocess (Gmsh runs outside the core, in
+    meshing/; the core takes its meshes as arrays)."""
+    code = ("import importlib, pkgutil, sys\n"
+            "import freecad.airbagfold.core as core\n"
+            "for found in pkgutil.walk_packages(core.__path__, core.__name__ + '.'):\n"
+            "    importlib.import_module(found.name)\n"
+            "bad = [m for m in ('subprocess', 'freecad.airbagfold.meshing') if m in sys.modules]\n")
+    _assert_nothing_bad(code)
+
+
+def _assert_nothing_bad(code):
+    """code, which names what it finds loaded in `bad`, finds nothing: run by this
+    interpreter in a process of its own, the repository its only path."""
+    script = code + "print(bad); sys.exit(1 if bad else 0)\n"
+    result = subprocess.run([sys.executable, "-c", script], cwd=REPO, capture_output=True,
                             text=True, env={"PYTHONPATH": REPO, "PATH": "/usr/bin:/bin"})
     assert result.returncode == 0, result.stdout + result.stderr

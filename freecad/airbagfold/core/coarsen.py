@@ -700,17 +700,22 @@ def _compact(pos, ref, el):
     return pos[used], ref[used], np.where(el >= 0, new[np.maximum(el, 0)], -1), np.flatnonzero(used)
 
 
-def coarsen(mesh, spec, check_penetration=True, gmsh=None, progress=None):
+def coarsen(mesh, spec, check_penetration=True, mesh_scripts=None, progress=None):
     """The coarsened LayeredMesh (a new object; `mesh` is not changed) and a dict of what
     was done.  Kept nodes keep their index order; removed nodes are merged into neighbours;
     relocated nodes (info["moved_nodes"]) moved along the surface and the re-mesh's new
     nodes (info["new_nodes"]) carry the exact reference of their place.
+    With spec.remesh, mesh_scripts meshes the re-mesh's Gmsh scripts (see
+    facet_remesh.remesh_facets; the caller brings Gmsh, core runs no process).
     With check_penetration, a result that intersects itself where its input did not is
     coarsened again with the nodes of the offending elements held, and refused if it still
     does.  progress(fraction, message), if given, hears of each stage (fractions rise
     from 0 to 1)."""
     report = progress or (lambda fraction, message: None)
     spec.validate()
+    if spec.remesh and mesh_scripts is None:
+        raise TypeError("coarsen with spec.remesh needs mesh_scripts, the mesher of the "
+                        "re-mesh's Gmsh scripts")
     elements_before = mesh.n_elements
     if mesh.n_elements == 0:
         raise AirbagFoldError("the mesh to coarsen has no elements")
@@ -722,7 +727,7 @@ def coarsen(mesh, spec, check_penetration=True, gmsh=None, progress=None):
         # the same surface with the fold's slivers and fans replaced by target-size
         # elements; the merges below then work on what the re-mesh kept
         mesh, remeshed = remesh_facets(
-            original, spec.target_size, gmsh,
+            original, spec.target_size, mesh_scripts,
             progress=lambda fraction, message: report(REMESH_SHARE * fraction, message))
     frozen = np.zeros(mesh.n_nodes, dtype=bool)
     for attempt in range(MAX_ATTEMPTS):

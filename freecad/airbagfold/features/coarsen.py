@@ -12,6 +12,7 @@ from ..core.coarsen import DEFAULT_BEND_ROWS, DEFAULT_TOLERANCE, CoarsenSpec, co
 from ..core.errors import AirbagFoldError
 from ..core.layered_mesh import KIND_RIM
 from ..core.quality import characteristic_length
+from ..meshing.script_mesher import script_mesher
 from .base import (FeatureProxy, LayeredMeshStore, add_property, base_mesh, stage_messages,
                    store_mesh_result)
 
@@ -77,7 +78,8 @@ class Coarsen(FeatureProxy):
         base = base_mesh(obj)
         started = time.perf_counter()
         try:
-            mesh, _ = coarsen(base, self.spec(obj), gmsh=gmsh_mesher.gmsh_command(),
+            mesh, _ = coarsen(base, self.spec(obj),
+                              mesh_scripts=script_mesher(gmsh_mesher.gmsh_command()),
                               progress=stage_messages(obj.Label))
         except AirbagFoldError as exc:
             message = str(exc)

@@ -1,4 +1,5 @@
-"""Running Gmsh: the one adapter the bag mesher and the facet re-mesh share.
+"""Running Gmsh: the one adapter the bag mesher (gmsh_mesher) and the facet re-mesh
+(script_mesher) share.
 
 Gmsh runs as a child process, never in-process: a Gmsh crash must not take FreeCAD with
 it. Each child gets a process group of its own (a terminal's Ctrl-C does not reach it;

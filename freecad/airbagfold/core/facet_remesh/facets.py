@@ -1,0 +1,96 @@
+"""Finding the planar facets, the facet re-mesh's first step: a fold moves flat fabric
+rigidly and bends it along chords, so its result is a set of planar facets (connected
+elements of one part and kind in one plane, a transient patch counted with the fabric it
+lies in: flat layers, chord rows of bends, in-plane patches) joined along straight creases.
+"""
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+
+from ..errors import AirbagFoldError
+from ..geometry import element_normals, element_vector_areas
+from ..layered_mesh import KIND_RIM, kind_family
+from ..topology import directed_edges, edge_incidence
+
+FACET_ANGLE_DEG = 1e-3      # elements joined across an edge this flat are one facet
+PLANE_TOL = 1e-4            # mm, a facet's nodes lie this close to its plane
+
+
+def twin_half_edges(elements, n_nodes):
+    """Half-edges (node pairs in element order) and their elements, and the two half-edges
+    h1[i], h2[i] of each edge that two elements share."""
+    pairs, owner = directed_edges(elements)
+    a, _, _, inverse = edge_incidence(elements, n_nodes)
+    count = np.bincount(inverse, minlength=len(a))
+    if count.max(initial=0) > 2:
+        raise AirbagFoldError("the mesh to re-mesh has edges shared by more than two elements")
+    order = np.argsort(inverse, kind="stable")
+    first = np.zeros(len(a) + 1, dtype=np.int64)
+    np.cumsum(count, out=first[1:])
+    two = first[np.flatnonzero(count == 2)]
+    return pairs, owner, order[two], order[two + 1]
+
+
+def planar_facets(mesh):
+    """Facet id per element (-1: not in a planar facet of two or more elements)."""
+    el = mesh.elements
+    _, owner, h1, h2 = twin_half_edges(el, mesh.n_nodes)
+    e1, e2 = owner[h1], owner[h2]
+    normal = element_normals(mesh.positions, el)
+    flat = np.einsum("ij,ij->i", normal[e1], normal[e2]) >= np.cos(np.radians(FACET_ANGLE_DEG))
+    member = mesh.kind != KIND_RIM
+    family = kind_family(mesh.kind)
+    join = flat & (mesh.part[e1] == mesh.part[e2]) & (family[e1] == family[e2]) \
+        & member[e1] & member[e2]
+    m = len(el)
+    graph = coo_matrix((np.ones(join.sum()), (e1[join], e2[join])), shape=(m, m))
+    _, label = connected_components(graph, directed=False)
+    size = np.bincount(label, minlength=m)
+    label = np.where(member & (size[label] >= 2), label, -1)
+    # the joins test neighbours only: a facet must also be planar as a whole
+    inside = np.flatnonzero(label >= 0)
+    seed = np.full(m, -1, dtype=np.int64)
+    seed[label[inside][::-1]] = inside[::-1]          # the first element of each facet
+    anchor = seed[label[inside]]
+    origin = mesh.positions[el[anchor, 0]]
+    off = np.zeros(m)
+    for k in range(4):
+        nodes = np.where(el[inside, k] >= 0, el[inside, k], el[inside, 0])
+        d = np.abs(np.einsum("ij,ij->i", mesh.positions[nodes] - origin, normal[anchor]))
+        np.maximum.at(off, label[inside], d)
+    label = np.where((label >= 0) & (off[np.maximum(label, 0)] <= PLANE_TOL), label, -1)
+    member = label >= 0
+    label[member] = np.unique(label[member], return_inverse=True)[1]
+    return label
+
+
+@dataclass(frozen=True)
+class FacetBorders:
+    """The facets one pass of the re-mesh meshes anew, and their borders as half-edges."""
+    label: np.ndarray           # per element, its facet (-1: kept as it is)
+    count: int                  # facets
+    kept: np.ndarray            # per element, True outside every facet
+    half_edges: np.ndarray      # (h, 2) node pairs in element order
+    half_owner: np.ndarray      # per half-edge, its element
+    facet_of_half: np.ndarray   # per half-edge, its element's facet
+    across: np.ndarray          # per half-edge, the facet on its other side (-2: none)
+    border: np.ndarray          # per half-edge, True on a facet's border
+    signed_area: np.ndarray     # per facet, its reference area, with the sign its
+                                # elements have in the reference plane
+
+
+def facet_borders(mesh, facet):
+    """The FacetBorders of facet ids per element (-1: kept)."""
+    el = mesh.elements
+    n_facets = int(facet.max() + 1)
+    kept = facet < 0
+    pairs, owner, h1, h2 = twin_half_edges(el, mesh.n_nodes)
+    other = np.full(len(pairs), -2, dtype=np.int64)
+    other[h1], other[h2] = facet[owner[h2]], facet[owner[h1]]
+    mine = facet[owner]
+    boundary = (mine >= 0) & (other != mine)
+    signed = element_vector_areas(mesh.reference, el)[:, 2]
+    facet_area = np.bincount(facet[~kept], weights=signed[~kept], minlength=n_facets)
+    return FacetBorders(facet, n_facets, kept, pairs, owner, mine, other, boundary, facet_area)

@@ -1,0 +1,135 @@
+"""One panel's facet boundaries as a planar straight-line graph in its reference plane
+(Sheet): chains of nodes from corner to corner, shared by the facets on either side, and
+each facet's loops of them; the facet re-mesh cuts the chains into pieces (pieces) and
+writes them as Gmsh curves (geo).  A chain that curves in the reference is re-cut
+straight to CHAIN_TOL.
+"""
+import numpy as np
+
+CHAIN_TOL = 0.02            # mm, a boundary chain is re-cut straight where it is this straight
+
+
+def _straight_pieces(xy, chain):
+    """Indices into `chain` (node ids) that split it into pieces straight to CHAIN_TOL
+    (Douglas-Peucker): each piece is then re-cut along the straight line between its
+    ends, which moves the facet border by no more than that."""
+    keep = {0, len(chain) - 1}
+    stack = [(0, len(chain) - 1)]
+    while stack:
+        i, j = stack.pop()
+        if j - i < 2:
+            continue
+        p, d = xy[chain[i]], xy[chain[j]] - xy[chain[i]]
+        mid = xy[chain[i + 1:j]] - p
+        length = np.hypot(d[0], d[1])
+        off = (np.abs(mid[:, 0] * d[1] - mid[:, 1] * d[0]) / length if length > 0
+               else np.hypot(mid[:, 0], mid[:, 1]))
+        k = int(np.argmax(off))
+        if off[k] > CHAIN_TOL:
+            keep.add(i + 1 + k)
+            stack += [(i, i + 1 + k), (i + 1 + k, j)]
+    return sorted(keep)
+
+
+class Sheet:
+    """One panel's facets as a planar straight-line graph in its reference plane: chains
+    (node id runs from corner to corner along facet boundaries) and, per facet, its loops
+    as lists of signed chains."""
+
+    def __init__(self, xy, fixed, half_edges, facet_of_half_edge, outer):
+        self.xy = xy
+        self.outer = outer            # undirected edges with no facet on their far side
+        self.chains = []              # node id sequences, corner to corner
+        self.surfaces = {}            # facet -> list of loops, each a list of signed chains
+        self._build(fixed, half_edges, facet_of_half_edge)
+
+    def _build(self, fixed, half_edges, facet):
+        neighbours = {}
+        for a, b in {(min(a, b), max(a, b)) for a, b in half_edges.tolist()}:
+            neighbours.setdefault(a, []).append(b)
+            neighbours.setdefault(b, []).append(a)
+        corner = {n for n, nb in neighbours.items() if len(nb) != 2 or fixed[n]}
+        chain_of = {}
+
+        def add(start, nxt):
+            chain = [start, nxt]
+            while chain[-1] not in corner:
+                a, b = neighbours[chain[-1]]
+                chain.append(b if a == chain[-2] else a)
+            cuts = _straight_pieces(self.xy, chain)
+            for i, j in zip(cuts[:-1], cuts[1:]):
+                piece = chain[i:j + 1]
+                corner.update((piece[0], piece[-1]))
+                cid = len(self.chains) + 1
+                self.chains.append(piece)
+                for p, q in zip(piece[:-1], piece[1:]):
+                    chain_of[(p, q)], chain_of[(q, p)] = cid, -cid
+
+        for c in sorted(corner):
+            for nb in neighbours[c]:
+                if (c, nb) not in chain_of:
+                    add(c, nb)
+        for a in sorted(neighbours):             # closed loops without a corner
+            if (a, neighbours[a][0]) not in chain_of:
+                corner.add(a)
+                add(a, neighbours[a][0])
+        by_facet = {}
+        for (a, b), f in zip(half_edges.tolist(), facet.tolist()):
+            successor = by_facet.setdefault(f, {})
+            if successor is None:
+                continue
+            if a in successor:
+                by_facet[f] = None               # pinched: the facet touches itself
+            else:
+                successor[a] = b
+        self.pinched = [f for f, s in by_facet.items() if s is None]
+        for f, successor in by_facet.items():
+            if successor is None:
+                continue
+            loops, done = [], set()
+            for start in successor:
+                if start in done:
+                    continue
+                node = start                     # walk on to a chain's end
+                while node not in corner and node not in done:
+                    done.add(node)
+                    node = successor[node]
+                loop, first = [], node
+                while True:
+                    done.add(node)
+                    cid = chain_of[(node, successor[node])]
+                    if not loop or loop[-1] != cid:
+                        loop.append(cid)
+                    node = successor[node]
+                    if node == first:
+                        break
+                loops.append(loop)
+            self.surfaces[f] = loops
+
+    def chain_length(self, cid):
+        p = self.xy[self.chains[abs(cid) - 1]]
+        return float(np.hypot(*np.diff(p, axis=0).T).sum())
+
+    def chain_points(self, cid, pieces):
+        """`pieces + 1` points at equal arc length along a chain (its ends included), on its
+        edges."""
+        p = self.xy[self.chains[abs(cid) - 1]]
+        run = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(p, axis=0).T))])
+        at = np.linspace(0.0, run[-1], pieces + 1)
+        k = np.clip(np.searchsorted(run, at, side="right") - 1, 0, len(p) - 2)
+        t = ((at - run[k]) / np.maximum(run[k + 1] - run[k], 1e-300))[:, None]
+        return p[k] * (1 - t) + p[k + 1] * t
+
+    def signed_chain(self, cid):
+        """The nodes of chain |cid|, in the direction its sign says."""
+        chain = self.chains[abs(cid) - 1]
+        return chain if cid > 0 else chain[::-1]
+
+    def loop_nodes(self, loop):
+        """The nodes around a loop of signed chains, each once."""
+        return [n for c in loop for n in self.signed_chain(c)[:-1]]
+
+    def loop_area(self, loop):
+        """A loop's signed area in the reference plane (positive anticlockwise)."""
+        p = self.xy[self.loop_nodes(loop)]
+        return 0.5 * float(np.sum(p[:, 0] * np.roll(p[:, 1], -1) - np.roll(p[:, 0], -1) * p[:, 1]))
