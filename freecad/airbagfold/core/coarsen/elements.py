@@ -1,0 +1,104 @@
+"""The mesh a coarsening works on (WorkingMesh) and what its changes do to element rows:
+a node merged into another shrinks the rows holding both (shrink_rows), and a change is
+undone where it leaves an edge open, over-shared or flipped (bad_elements).  Shared by
+the merges, the strips' collapse and the driver.
+"""
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from ..layered_mesh import kind_family
+from ..topology import directed_edges, node_elements
+
+
+@dataclass(frozen=True)
+class WorkingMesh:
+    """The arrays of the mesh between two steps of a coarsening: the nodes keep their
+    index throughout (removed ones are left unused until the end), and only relocation
+    changes their positions and references."""
+    positions: np.ndarray       # (n, 3)
+    reference: np.ndarray       # (n, 3)
+    elements: np.ndarray        # (m, 4), -1 in column 3 for triangles
+    part: np.ndarray            # (m,)
+    kind: np.ndarray            # (m,)
+
+    @property
+    def n_nodes(self):
+        return len(self.positions)
+
+    def with_elements(self, elements, part, kind):
+        return replace(self, elements=elements, part=part, kind=kind)
+
+    def groups(self):
+        """Per element, its part and kind family in one number: a feature line separates
+        elements of different groups."""
+        return self.part.astype(np.int64) * 8 + kind_family(self.kind).astype(np.int64)
+
+
+@dataclass(frozen=True)
+class NodeStars:
+    """The elements at each node (topology.node_elements): node k's are
+    element[start[k]:start[k + 1]]."""
+    start: np.ndarray
+    element: np.ndarray
+
+    @classmethod
+    def of(cls, el, n_nodes):
+        return cls(*node_elements(el, n_nodes))
+
+    def rows(self, nodes, owner):
+        """(owner, element) rows of the stars of nodes: every element at nodes[k], with
+        owner[k]."""
+        count = self.start[nodes + 1] - self.start[nodes]
+        row_owner = np.repeat(owner, count)
+        offset = np.arange(len(row_owner)) - np.repeat(np.cumsum(count) - count, count)
+        return row_owner, self.element[np.repeat(self.start[nodes], count) + offset]
+
+
+def corner_nodes(el):
+    """Element nodes with a triangle's -1 replaced by its first node."""
+    return np.where(el >= 0, el, el[:, :1])
+
+
+def cyclic_nodes(el):
+    """Element nodes as 4 columns with a triangle's third node repeated (cyclic order)."""
+    out = el.copy()
+    tri = out[:, 3] < 0
+    out[tri, 3] = out[tri, 2]
+    return out
+
+
+def shrink_rows(el4):
+    """Rows of 4 cyclic nodes with repeats -> (elements (k, 4) with -1 for triangles,
+    keep mask).  Adjacent repeats collapse; a row with fewer than 3 distinct nodes, or
+    with a node repeated across a diagonal, vanishes."""
+    nxt = np.roll(el4, -1, axis=1)
+    same_next = el4 == nxt
+    distinct = 4 - same_next.sum(axis=1)
+    diagonal = (el4[:, 0] == el4[:, 2]) | (el4[:, 1] == el4[:, 3])
+    keep = (distinct >= 3) & ~(diagonal & (distinct == 4))
+    keep &= ~((distinct == 3) & diagonal)
+    out = np.full(el4.shape, -1, dtype=np.int64)
+    quad = keep & (distinct == 4)
+    out[quad] = el4[quad]
+    tri = np.flatnonzero(keep & (distinct == 3))
+    if len(tri):
+        rows = el4[tri]
+        mask = ~same_next[tri]
+        out[tri, :3] = rows[mask].reshape(-1, 3)
+    return out, keep
+
+
+def bad_elements(el, n_nodes):
+    """Elements touching an edge that is not shared by exactly two elements in opposite
+    directions."""
+    pairs, owner = directed_edges(el)
+    lo, hi = np.minimum(pairs[:, 0], pairs[:, 1]), np.maximum(pairs[:, 0], pairs[:, 1])
+    und = lo * np.int64(n_nodes) + hi
+    _, inv_u, cnt_u = np.unique(und, return_inverse=True, return_counts=True)
+    _, inv_d, cnt_d = np.unique(pairs[:, 0] * np.int64(n_nodes) + pairs[:, 1],
+                                return_inverse=True, return_counts=True)
+    bad_half = (cnt_u[inv_u] != 2) | (cnt_d[inv_d] > 1)
+    bad = np.zeros(len(el), dtype=bool)
+    bad[owner[bad_half]] = True
+    return bad

@@ -1,0 +1,87 @@
+"""Feature lines of the mesh being coarsened: where elements of different part or kind
+meet (the rim seam, the borders of bends; a transient patch counts with the fabric it
+lies in).  A merge or a strip's collapse may slide a node only along its line
+(FeatureLines.allow), and relocation moves a node only off lines or along a straight one
+(movable_nodes).
+"""
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..layered_mesh import KIND_RIM
+from ..topology import directed_edges
+from .elements import corner_nodes
+
+LINE_SIN = 1e-9                # two feature edges this close to a line are one straight line
+
+
+@dataclass(frozen=True)
+class FeatureLines:
+    degree: np.ndarray          # per node, the feature edges at it
+    groups: np.ndarray          # per node, a bit set of the groups of its elements
+    keys: np.ndarray            # the feature edges, lo * n_nodes + hi, sorted
+    n_nodes: int
+
+    def allow(self, removed, kept):
+        """Which merges of node removed[i] into kept[i] keep the feature lines: the removed
+        node is on none, or on one line that the edge to the kept node runs along, with
+        groups the kept node has too."""
+        key = np.minimum(removed, kept) * np.int64(self.n_nodes) + np.maximum(removed, kept)
+        along = np.isin(key, self.keys)
+        return (self.degree[removed] == 0) | (
+            (self.degree[removed] == 2) & along
+            & ((self.groups[removed] & ~self.groups[kept]) == 0))
+
+
+def feature_lines(elements, group, n_nodes):
+    """The feature lines of elements in groups: a feature edge separates elements of
+    different groups (or is not shared by two)."""
+    pairs, owner = directed_edges(elements)
+    lo, hi = np.minimum(pairs[:, 0], pairs[:, 1]), np.maximum(pairs[:, 0], pairs[:, 1])
+    key = lo * np.int64(n_nodes) + hi
+    uniq, inverse, counts = np.unique(key, return_inverse=True, return_counts=True)
+    gmin = np.full(len(uniq), np.iinfo(np.int64).max)
+    gmax = np.full(len(uniq), -1)
+    np.minimum.at(gmin, inverse, group[owner])
+    np.maximum.at(gmax, inverse, group[owner])
+    feature = (gmin != gmax) | (counts != 2)
+    ea, eb = uniq // n_nodes, uniq % n_nodes
+    degree = np.bincount(ea[feature], minlength=n_nodes) + np.bincount(eb[feature],
+                                                                       minlength=n_nodes)
+    bits = np.zeros(n_nodes, dtype=np.int64)
+    valid = elements >= 0
+    for col in range(4):
+        ok = valid[:, col]
+        np.bitwise_or.at(bits, elements[ok, col], np.int64(1) << (group[ok] % 63))
+    return FeatureLines(degree, bits, uniq[feature], n_nodes)
+
+
+def movable_nodes(work, frozen):
+    """Nodes that relocation may move and the unit direction of the feature line each
+    must stay on (zero off feature lines): not held, on no rim element, and on no
+    feature line or on one straight through it (two feature edges in line, now and in
+    the reference)."""
+    pos, ref, el = work.positions, work.reference, work.elements
+    n = len(pos)
+    lines = feature_lines(el, work.groups(), n)
+    degree, keys = lines.degree, lines.keys
+    rim = np.zeros(n, dtype=bool)
+    rim[corner_nodes(el[work.kind == KIND_RIM]).ravel()] = True
+    line = np.zeros((n, 3))
+    ends = np.concatenate([np.stack([keys // n, keys % n], axis=1),
+                           np.stack([keys % n, keys // n], axis=1)])
+    ends = ends[degree[ends[:, 0]] == 2]
+    ends = ends[np.argsort(ends[:, 0], kind="stable")]
+    a, u, w = ends[0::2, 0], ends[0::2, 1], ends[1::2, 1]
+
+    def straight(x):
+        du, dw = x[u] - x[a], x[w] - x[a]
+        cross = np.linalg.norm(np.cross(du, dw), axis=1)
+        return (cross <= LINE_SIN * np.linalg.norm(du, axis=1) * np.linalg.norm(dw, axis=1)) & (
+            np.einsum("ij,ij->i", du, dw) < 0)
+
+    good = straight(pos) & straight(ref)
+    d = pos[w] - pos[u]
+    line[a[good]] = d[good] / np.linalg.norm(d[good], axis=1)[:, None]
+    movable = ~frozen & ~rim & ((degree == 0) | (np.linalg.norm(line, axis=1) > 0))
+    return movable, line
