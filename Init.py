@@ -6,7 +6,7 @@ import FreeCAD
 FreeCAD.__unit_test__ += ["freecad.airbagfold.selftest"]
 
 # File > Export entries for the solver formats (the writers are plain Python and numpy).
-from freecad.airbagfold.export import EXPORT_FILTERS as _AIRBAGFOLD_FILTERS  # noqa: E402
+from freecad.airbagfold.io.formats import EXPORT_FILTERS as _AIRBAGFOLD_FILTERS  # noqa: E402
 
 for _filter in _AIRBAGFOLD_FILTERS:
     FreeCAD.addExportType(f"Airbag Fold {_filter}", "freecad.airbagfold.export")

@@ -8,11 +8,6 @@ import FreeCAD
 
 from .core.errors import AirbagFoldError
 from .features.base import LayeredMeshStore
-from .io.formats import FORMATS
-
-# File > Export filters, one per format: "description (*.ext ...)".
-EXPORT_FILTERS = [f"{description} ({' '.join('*' + e for e in extensions)})"
-                  for description, extensions, _ in FORMATS.values()]
 
 
 def has_layered_mesh(obj):

@@ -11,8 +11,8 @@ import FreeCADGui
 
 from .. import icon_path
 from ..core.errors import AirbagFoldError
-from ..export import EXPORT_FILTERS, mesh_object
-from ..io.formats import FORMATS
+from ..export import mesh_object
+from ..io.formats import EXPORT_FILTERS, FORMATS
 
 PARAMETERS = "User parameter:BaseApp/Preferences/Mod/AirbagFold"
 

@@ -50,6 +50,20 @@ def real(value, width=10):
     raise AirbagFoldError(f"value {value!r} does not fit a {width}-character field")
 
 
+def card10(*values):
+    """A card of 10-character fields (LS-DYNA's standard format): ints as I10, floats
+    fitted, None blank."""
+    out = []
+    for v in values:
+        if v is None:
+            out.append(" " * 10)
+        elif isinstance(v, int):
+            out.append(f"{v:10d}")
+        else:
+            out.append(real(v, 10))
+    return "".join(out)
+
+
 def table(row_format, columns):
     """Lines of a table: `row_format` (printf style, no newline) applied to each row of the
     given columns (equal-length 1-D arrays, or 2-D arrays counting as several columns)."""

@@ -15,6 +15,10 @@ FORMATS = {
     "vtu": ("VTK unstructured grid", (".vtu",), vtk),
 }
 
+# File dialog filters, one per format: "description (*.ext ...)".
+EXPORT_FILTERS = [f"{description} ({' '.join('*' + e for e in extensions)})"
+                  for description, extensions, _ in FORMATS.values()]
+
 
 def format_of(path, format=None):
     """The format name for `path`: `format` if given, else from the file extension."""

@@ -7,25 +7,13 @@ section (membrane, ELFORM 9), one *MAT_FABRIC and one part set, the set the infl
 (lsdyna_inflation.py) inflates.  An id too large for its field is an error.
 """
 from .atomic import write_text
-from .fields import REAL, floats, ints, real, table
+from .fields import REAL, card10, floats, ints, table
+from .lsdyna_inflation import inflation_keywords
 from .numbering import number
 from .options import ExportOptions
 
 SOLVER = "LS-DYNA"
 MEMBRANE_ELFORM = 9      # Belytschko-Wong-Chiang membrane, the usual airbag fabric shell
-
-
-def _fields10(*values):
-    """A card of 10-character fields: ints as I10, floats fitted, None blank."""
-    out = []
-    for v in values:
-        if v is None:
-            out.append(" " * 10)
-        elif isinstance(v, int):
-            out.append(f"{v:10d}")
-        else:
-            out.append(real(v, 10))
-    return "".join(out)
 
 
 def ids(options):
@@ -41,31 +29,31 @@ def _parts(numbered):
     for pid, name in numbered.parts:
         out += ["*PART", "$# title", name[:70],
                 "$#     pid     secid       mid     eosid      hgid      grav    adpopt      tmid",
-                _fields10(pid, n["section"], n["material"], 0, 0, 0, 0, 0)]
+                card10(pid, n["section"], n["material"], 0, 0, 0, 0, 0)]
     t = o.length(o.thickness)
     out += ["*SECTION_SHELL",
             "$#   secid    elform      shrf       nip     propt   qr/irid     icomp     setyp",
-            _fields10(n["section"], MEMBRANE_ELFORM, 1.0, 1, 1.0, 0, 0, 1),
+            card10(n["section"], MEMBRANE_ELFORM, 1.0, 1, 1.0, 0, 0, 1),
             "$#      t1        t2        t3        t4      nloc     marea      idof    edgset",
-            _fields10(t, t, t, t)]
+            card10(t, t, t, t)]
     e, rho = o.stress(o.young), o.mass_density(o.density)
     g = e / (2.0 * (1.0 + o.poisson))
     out += ["*MAT_FABRIC",
             "$#     mid        ro        ea        eb        ec      prba      prca      prcb",
-            _fields10(n["material"], rho, e, e, None, o.poisson, None, None),
+            card10(n["material"], rho, e, e, None, o.poisson, None, None),
             "$#     gab       gbc       gca       cse        el       prl    lratio      damp",
-            _fields10(g, None, None, 0.0, None, None, None, None),
+            card10(g, None, None, 0.0, None, None, None, None),
             "$#    aopt       flc       fac       ela      lnrc      form     fvopt    tsrfac",
-            _fields10(0.0, None, None, None, None, 0, None, None),
+            card10(0.0, None, None, None, None, 0, None, None),
             "$#  rgbrth     a0ref        a1        a2        a3        x0        x1",
             "",
             "$#      v1        v2        v3        d1        d2        d3      beta    isrefg",
             ""]
     pids = [pid for pid, _ in numbered.parts]
     out += ["*SET_PART", "$#     sid       da1       da2       da3       da4    solver",
-            _fields10(n["part_set"], 0.0, 0.0, 0.0, 0.0)]
+            card10(n["part_set"], 0.0, 0.0, 0.0, 0.0)]
     for k in range(0, len(pids), 8):
-        out.append(_fields10(*pids[k:k + 8]))
+        out.append(card10(*pids[k:k + 8]))
     return out
 
 
@@ -95,7 +83,6 @@ def deck_text(numbered):
     o = numbered.options
     out = ["*KEYWORD", "*TITLE", o.title[:80]]
     if o.inflation:
-        from .lsdyna_inflation import inflation_keywords
         out += inflation_keywords(numbered, ids(o))
     out += mesh_keywords(numbered)
     out += ["*END"]

@@ -6,8 +6,7 @@ with nitrogen-like gas at a trapezoidal mass-flow rate that delivers `inflator_m
 output controls.  Values are chosen for a driver bag of a few dozen litres in mm, t, s and
 converted to the deck's units.
 """
-from .fields import REAL, table
-from .lsdyna import _fields10
+from .fields import REAL, card10, table
 
 # Gas and ambient values in mm, t, s (J/(kg K) = 1e6 mm^2/(s^2 K)).
 CV_GAS = 743.0e6          # nitrogen, heat capacity at constant volume
@@ -34,35 +33,35 @@ def inflation_keywords(numbered, ids):
     out = ["$ Inflation set-up: control volume, self-contact, controls",
            "*CONTROL_TERMINATION",
            "$#  endtim    endcyc     dtmin    endeng    endmas",
-           _fields10(end, 0, 0.0, 0.0, 0.0),
+           card10(end, 0, 0.0, 0.0, 0.0),
            "*CONTROL_TIMESTEP",
            "$#  dtinit    tssfac      isdo    tslimt     dt2ms      lctm     erode     ms1st",
-           _fields10(0.0, 0.9, 0, 0.0, 0.0, 0, 0, 0),
+           card10(0.0, 0.9, 0, 0.0, 0.0, 0, 0, 0),
            "*DATABASE_BINARY_D3PLOT",
            "$#      dt      lcdt      beam     npltc    psetid",
-           _fields10(end / 50.0),
-           "*DATABASE_GLSTAT", "$#      dt", _fields10(end / 500.0),
-           "*DATABASE_ABSTAT", "$#      dt", _fields10(end / 500.0),
+           card10(end / 50.0),
+           "*DATABASE_GLSTAT", "$#      dt", card10(end / 500.0),
+           "*DATABASE_ABSTAT", "$#      dt", card10(end / 500.0),
            "*DEFINE_CURVE",
            "$#    lcid      sidr       sfa       sfo      offa      offo    dattyp",
-           _fields10(curve_id, 0, 1.0, 1.0, 0.0, 0.0, 0),
+           card10(curve_id, 0, 1.0, 1.0, 0.0, 0.0, 0),
            "$#                a1                  o1"]
     points = [(o.time(t), o.mass(rate) / o.time(1.0)) for t, rate in mass_flow_curve(o)]
     out += table(REAL[20] * 2, [[p[0] for p in points], [p[1] for p in points]])
     out += ["*AIRBAG_SIMPLE_AIRBAG_MODEL",
             "$#     sid    sidtyp      rbid      vsca      psca      vini       mwd      spsf",
-            _fields10(ids["part_set"], 1, 0, 1.0, 1.0, 0.0, 0.0, 0.0),
+            card10(ids["part_set"], 1, 0, 1.0, 1.0, 0.0, 0.0, 0.0),
             "$#      cv        cp         t      lcid        mu         a        pe        ro",
-            _fields10(o.specific_heat(CV_GAS), o.specific_heat(CP_GAS), o.gas_temperature,
+            card10(o.specific_heat(CV_GAS), o.specific_heat(CP_GAS), o.gas_temperature,
                       curve_id, 0.0, 0.0, o.stress(AMBIENT_PRESSURE),
                       o.mass_density(AMBIENT_DENSITY)),
             "$#     lou      text         a         b        mw      gasc",
-            _fields10(0, AMBIENT_TEMPERATURE, 0.0, 0.0, 0.0, 0.0),
+            card10(0, AMBIENT_TEMPERATURE, 0.0, 0.0, 0.0, 0.0),
             "*CONTACT_AIRBAG_SINGLE_SURFACE",
             "$#    ssid      msid     sstyp     mstyp    sboxid    mboxid       spr       mpr",
-            _fields10(ids["part_set"], 0, 2, 0, 0, 0, 0, 0),
+            card10(ids["part_set"], 0, 2, 0, 0, 0, 0, 0),
             "$#      fs        fd        dc        vc       vdc    penchk        bt        dt",
-            _fields10(FABRIC_FRICTION, FABRIC_FRICTION, 0.0, 0.0, 10.0, 0, 0.0, 1.0e20),
+            card10(FABRIC_FRICTION, FABRIC_FRICTION, 0.0, 0.0, 10.0, 0, 0.0, 1.0e20),
             "$#     sfs       sfm       sst       mst      sfst      sfmt       fsf       vsf",
-            _fields10(1.0, 1.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0)]
+            card10(1.0, 1.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0)]
     return out
