@@ -27,7 +27,7 @@ from fold_benchmark import PAPER_FOLDS, child_row, mesh_in_child  # noqa: E402
 
 
 def coarsen_bag(path, size, rows=None, remesh=True):
-    from freecad.airbagfold.freecad_env import ensure_freecad
+    from freecad.airbagfold.adapters.freecad_env import ensure_freecad
     ensure_freecad()         # FreeCAD's AdditionalPythonPackages: PyPI's Gmsh is there
     from freecad.airbagfold.core.coarsen import CoarsenSpec, coarsen
     from freecad.airbagfold.core.fold import FoldSpec, fold

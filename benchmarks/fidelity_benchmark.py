@@ -19,13 +19,13 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--plan", default=os.path.join(REPO, "examples", "paper_case_study.json"))
     args = parser.parse_args()
-    from freecad.airbagfold.freecad_env import ensure_freecad
+    from freecad.airbagfold.adapters.freecad_env import ensure_freecad
     FreeCAD = ensure_freecad()
     from freecad.airbagfold import api
     from freecad.airbagfold.core.fidelity import fidelity_figures, strain_cost
     from freecad.airbagfold.core.geometry import element_areas
-    from freecad.airbagfold.plan import load_plan
-    from freecad.airbagfold.plan_runner import build_document
+    from freecad.airbagfold.batch.plan import load_plan
+    from freecad.airbagfold.batch.plan_runner import build_document
     doc = FreeCAD.newDocument("FidelityBenchmark")
     try:
         steps = build_document(load_plan(args.plan), doc, progress=lambda m: None)

@@ -30,7 +30,7 @@ PAPER_FOLDS = [((160, 0), (0, 1), "right", "clockwise"),
 
 
 def mesh_bag(size, path):
-    from freecad.airbagfold.freecad_env import ensure_freecad
+    from freecad.airbagfold.adapters.freecad_env import ensure_freecad
     FreeCAD = ensure_freecad()
     from freecad.airbagfold import api
     doc = FreeCAD.newDocument("bench")

@@ -23,7 +23,7 @@ sys.path.insert(0, REPO)
 
 def demo_input(folder, size):
     """FEM's Gmsh input for the demo bag, written into `folder`: (geo script, mesh path)."""
-    from freecad.airbagfold.freecad_env import ensure_freecad
+    from freecad.airbagfold.adapters.freecad_env import ensure_freecad
     FreeCAD = ensure_freecad()
     from femmesh.gmshtools import GmshTools
     from freecad.airbagfold import api, gmsh_mesher

@@ -22,12 +22,12 @@ def main():
     parser.add_argument("--plan", default=os.path.join(REPO, "examples", "paper_case_study.json"))
     parser.add_argument("--pressure", type=float, default=None, help="MPa")
     args = parser.parse_args()
-    from freecad.airbagfold.freecad_env import ensure_freecad
+    from freecad.airbagfold.adapters.freecad_env import ensure_freecad
     FreeCAD = ensure_freecad()
     from freecad.airbagfold import api
     from freecad.airbagfold.core.inflation import InflationSpec, inflated_volume_ratio
-    from freecad.airbagfold.plan import load_plan
-    from freecad.airbagfold.plan_runner import build_document
+    from freecad.airbagfold.batch.plan import load_plan
+    from freecad.airbagfold.batch.plan_runner import build_document
     spec = InflationSpec() if args.pressure is None else InflationSpec(pressure=args.pressure)
     doc = FreeCAD.newDocument("InflationBenchmark")
     try:

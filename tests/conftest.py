@@ -11,7 +11,7 @@ for extra in (REPO, os.path.join(REPO, ".deps", "test")):
         sys.path.insert(0 if extra == REPO else len(sys.path), extra)
 # FreeCAD names its user data folder (set-up put OpenMesh and the Mod link there); asking it,
 # rather than assuming ~/.local/share/FreeCAD, keeps the suite true to XDG_DATA_HOME.
-from freecad.airbagfold.freecad_env import ensure_freecad  # noqa: E402
+from freecad.airbagfold.adapters.freecad_env import ensure_freecad  # noqa: E402
 FREECAD_USER_DIR = ensure_freecad().getUserAppDataDir()
 sys.path.insert(0, os.path.join(REPO, "tests"))
 # The GUI tests' helpers in tests/gui/freecad_gui.py assert for them: show values on failure.

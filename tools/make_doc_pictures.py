@@ -10,13 +10,13 @@ import sys
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
 
-from freecad.airbagfold.freecad_env import ensure_freecad  # noqa: E402
+from freecad.airbagfold.adapters.freecad_env import ensure_freecad  # noqa: E402
 
 FreeCAD = ensure_freecad()
 
 from freecad.airbagfold import api  # noqa: E402
 from freecad.airbagfold.core.fold import FoldSpec, fold  # noqa: E402
-from freecad.airbagfold.render import render_png  # noqa: E402
+from freecad.airbagfold.io.render import render_png  # noqa: E402
 
 
 def main():

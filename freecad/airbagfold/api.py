@@ -14,7 +14,7 @@ Everything works without the GUI; with the GUI up, objects get their view provid
 """
 import FreeCAD
 
-from . import outline_sketch
+from .adapters import outline_sketch
 from .core.errors import AirbagFoldError
 from .core.report import mesh_report
 from .features.bag import DEFAULT_GAP, Bag

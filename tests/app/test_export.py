@@ -13,8 +13,8 @@ from freecad.airbagfold import api
 from freecad.airbagfold.core.errors import AirbagFoldError
 from freecad.airbagfold.core.layered_mesh import PART_NAMES
 from freecad.airbagfold.io.abaqus import elset_name
-from freecad.airbagfold.plan import parse_plan
-from freecad.airbagfold.plan_runner import run_plan
+from freecad.airbagfold.batch.plan import parse_plan
+from freecad.airbagfold.batch.plan_runner import run_plan
 
 sys.path.append(os.path.join(REPO, "tests", "io"))
 from solver_readers import READERS  # noqa: E402

@@ -7,7 +7,7 @@ import pytest
 
 from conftest import REPO
 from freecad.airbagfold import api
-from freecad.airbagfold.plan_runner import run_plan
+from freecad.airbagfold.batch.plan_runner import run_plan
 from independent import read_deck
 from independent_fidelity import deck_fidelity
 

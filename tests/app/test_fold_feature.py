@@ -8,7 +8,7 @@ import pytest
 
 from freecad.airbagfold import api
 from freecad.airbagfold.core.errors import AirbagFoldError
-from freecad.airbagfold.plan_runner import run_plan
+from freecad.airbagfold.batch.plan_runner import run_plan
 from independent import edge_check, polygon_area, polygon_of, read_deck, signed_volume
 from independent_intersect import count_self_intersections, min_clearance
 

@@ -193,7 +193,7 @@ def test_a_rerun_with_fewer_steps_leaves_only_its_own_results(tmp_path):
 def test_a_dead_runs_complete_set_is_finished_not_mixed(tmp_path):
     """A run killed while moving its results in (its set complete, its manifest written)
     leaves a mix of old and new files; the next run into the folder finishes the move."""
-    from freecad.airbagfold.output_folder import OutputFolder, plan_results
+    from freecad.airbagfold.batch.output_folder import OutputFolder, plan_results
     out = tmp_path / "out"
     out.mkdir()
     for name in ("quick.k", "quick_step3.png", "report.json"):

@@ -11,7 +11,7 @@ def test_core_and_io_import_without_freecad_or_qt():
             "import freecad.airbagfold.core.layered_mesh, freecad.airbagfold.core.topology\n"
             "import freecad.airbagfold.core.geometry, freecad.airbagfold.core.quality\n"
             "import freecad.airbagfold.core.bag_assembly, freecad.airbagfold.core.report\n"
-            "import freecad.airbagfold.io.lsdyna, freecad.airbagfold.plan\n"
+            "import freecad.airbagfold.io.lsdyna, freecad.airbagfold.batch.plan\n"
             "import freecad.airbagfold.core.fold, freecad.airbagfold.core.cut\n"
             "import freecad.airbagfold.core.rolling, freecad.airbagfold.core.intersect\n"
             "import freecad.airbagfold.core.relax, freecad.airbagfold.core.coarsen\n"
@@ -20,6 +20,7 @@ def test_core_and_io_import_without_freecad_or_qt():
             "import freecad.airbagfold.io.lsdyna_inflation, freecad.airbagfold.io.pamcrash\n"
             "import freecad.airbagfold.io.radioss, freecad.airbagfold.io.abaqus\n"
             "import freecad.airbagfold.io.nastran, freecad.airbagfold.io.vtk\n"
+            "import freecad.airbagfold.io.render, freecad.airbagfold.batch.paper\n"
             "bad = [m for m in sys.modules if m.split('.')[0] in "
             "('FreeCAD', 'FreeCADGui', 'Part', 'Fem', 'PySide', 'PySide2', 'PyQt5')]\n")
     _assert_nothing_bad(code)

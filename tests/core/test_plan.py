@@ -2,7 +2,7 @@ import json
 
 import pytest
 
-from freecad.airbagfold.plan import PlanError, load_plan, parse_plan
+from freecad.airbagfold.batch.plan import PlanError, load_plan, parse_plan
 
 SEED = {"name": "seed_disc", "bag": {"outline": {"disc": {"diameter": 640}}, "gap": 0.4},
         "mesh": {"size": 10, "elements": "quad"}, "folds": [], "export": ["k"]}

@@ -11,7 +11,7 @@ import os
 import sys
 
 sys.path.insert(0, os.getcwd())
-from freecad.airbagfold.freecad_env import ensure_freecad  # noqa: E402
+from freecad.airbagfold.adapters.freecad_env import ensure_freecad  # noqa: E402
 
 FreeCAD = ensure_freecad()
 from freecad.airbagfold import api  # noqa: E402

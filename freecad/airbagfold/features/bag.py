@@ -1,7 +1,7 @@
 """Bag: the closed two-layer shell of a flat airbag, from one or two outline sketches."""
 import FreeCAD
 
-from .. import bag_shape
+from ..adapters import bag_shape
 from ..core.errors import AirbagFoldError
 from ..core.limits import check_gap
 from .base import FeatureProxy, add_property

@@ -9,7 +9,7 @@ from ..core.bag_assembly import assemble_bag
 from ..core.errors import AirbagFoldError
 from ..core.geometry import element_areas
 from ..core.limits import DEFAULT_ELEMENT_LIMIT, estimated_elements
-from ..femmesh_convert import femmesh_faces, to_femmesh
+from ..adapters.femmesh_convert import femmesh_faces, to_femmesh
 from .base import FeatureProxy, LayeredMeshStore, add_property
 
 DEFAULT_SIZE = 10.0  # mm

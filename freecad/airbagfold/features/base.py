@@ -9,7 +9,7 @@ from ..core.errors import AirbagFoldError
 from ..core.geometry import element_areas
 from ..core.layered_mesh import LayeredMesh
 from ..core.report import layer_count
-from ..femmesh_convert import to_femmesh
+from ..adapters.femmesh_convert import to_femmesh
 
 
 class Stateless:

@@ -10,7 +10,7 @@ from PySide import QtCore
 from .. import icon_path
 from ..core.layered_mesh import KIND_BEND, KIND_TRANSIENT, KIND_TRANSIENT_BEND
 from ..features.base import LayeredMeshStore, Stateless
-from ..render import BEND_TINT, PART_COLOURS, TRANSIENT_TINT
+from ..io.render import BEND_TINT, PART_COLOURS, TRANSIENT_TINT
 
 # FEM's mesh display modes, most readable first: element edges, no node dots (which
 # clutter a fine mesh); names may differ between FreeCAD releases.

@@ -1,1 +1,2 @@
-"""Solver deck writers. Pure Python and numpy: no FreeCAD import."""
+"""Solver deck writers and the PNG pictures of a layered mesh (render.py). Pure Python and
+numpy (matplotlib for the pictures): no FreeCAD import."""

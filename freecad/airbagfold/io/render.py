@@ -7,9 +7,9 @@ exaggerated (the caption says by how much).
 """
 import numpy as np
 
-from .core.fidelity import signed_edge_strain
-from .core.geometry import element_normals
-from .core.layered_mesh import (KIND_BEND, KIND_TRANSIENT, KIND_TRANSIENT_BEND, PART_BOTTOM,
+from ..core.fidelity import signed_edge_strain
+from ..core.geometry import element_normals
+from ..core.layered_mesh import (KIND_BEND, KIND_TRANSIENT, KIND_TRANSIENT_BEND, PART_BOTTOM,
                                PART_RIM, PART_TOP)
 
 PART_COLOURS = {PART_BOTTOM: (0.36, 0.55, 0.80), PART_TOP: (0.72, 0.84, 0.97),

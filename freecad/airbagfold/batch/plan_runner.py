@@ -10,11 +10,12 @@ import time
 
 import FreeCAD
 
-from . import api
-from .core.errors import AirbagFoldError
-from .features.base import stage_listener
-from .io.atomic import atomic_write
-from .io import formats
+from .. import api
+from ..core.errors import AirbagFoldError
+from ..features.base import stage_listener
+from ..io import formats
+from ..io.atomic import atomic_write
+from ..io.render import render_png
 from .output_folder import OutputFolder, plan_results
 from .plan import load_plan, parse_plan
 
@@ -142,7 +143,6 @@ def _write_results(plan, doc, steps, report, folder, pictures, progress):
         handle.write("\n")
     outputs.append("report.json")
     if pictures:
-        from .render import render_png
         for k, obj in enumerate(steps):
             picture = f"{name}_step{k}.png"
             title = f"{name}: {'flat bag' if k == 0 else f'after fold {k}'}"

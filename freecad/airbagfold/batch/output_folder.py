@@ -19,8 +19,8 @@ import shutil
 import signal
 import threading
 
-from .core.errors import AirbagFoldError
-from .io.atomic import atomic_write
+from ..core.errors import AirbagFoldError
+from ..io.atomic import atomic_write
 
 STAGING_SUFFIX = ".staging"
 MANIFEST = "COMMIT"

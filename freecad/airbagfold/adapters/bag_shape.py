@@ -3,9 +3,9 @@ import numpy as np
 import FreeCAD
 import Part
 
-from .core.errors import AirbagFoldError
-from .core.limits import check_extent
-from .core.outline import self_intersections, signed_area
+from ..core.errors import AirbagFoldError
+from ..core.limits import check_extent
+from ..core.outline import self_intersections, signed_area
 
 PLANAR_TOLERANCE = 1e-6   # mm
 

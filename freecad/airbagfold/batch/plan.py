@@ -8,9 +8,9 @@ import numbers
 import os
 import re
 
-from .core.errors import AirbagFoldError
-from .core.limits import DEFAULT_ELEMENT_LIMIT
-from .io.options import ExportOptions
+from ..core.errors import AirbagFoldError
+from ..core.limits import DEFAULT_ELEMENT_LIMIT
+from ..io.options import ExportOptions
 
 DEFAULT_GAP = 0.4            # mm
 DEFAULT_ELEMENTS = "quad"

@@ -5,9 +5,9 @@ import FreeCAD
 import Part
 import Sketcher
 
-from .core.errors import AirbagFoldError
-from .core.limits import check_extent
-from .core.outline import repeated_points, self_intersections, signed_area
+from ..core.errors import AirbagFoldError
+from ..core.limits import check_extent
+from ..core.outline import repeated_points, self_intersections, signed_area
 
 V = FreeCAD.Vector
 
