@@ -13,6 +13,7 @@
 Everything works without the GUI; with the GUI up, objects get their view providers.
 """
 import FreeCAD
+import ObjectsFem
 
 from .adapters import outline_sketch
 from .core.errors import AirbagFoldError
@@ -20,7 +21,7 @@ from .core.report import mesh_report
 from .features.bag import DEFAULT_GAP, Bag
 from .core.limits import DEFAULT_ELEMENT_LIMIT
 from .features.bag_mesh import DEFAULT_SIZE, ELEMENT_TYPES, BagMesh
-from .features.base import LayeredMeshStore, upstream_bag_mesh
+from .features.base import LayeredMeshStore, is_mesh_feature, upstream_bag_mesh
 from .features import fold_line
 from .features.fold import DEFAULT_WIDTH, Fold
 from .features.coarsen import Coarsen
@@ -34,6 +35,9 @@ from .core.quality_limits import ResultLimits
 from .core.fold import DEFAULT_BEND_RESOLUTION, DEFAULT_CLEARANCE, SENSES, SIDES
 from .gmsh_mesher import gmsh_source_property
 from .io import formats as export_formats
+
+if FreeCAD.GuiUp:
+    from .gui import view_providers
 
 __all__ = ["disc_outline", "rectangle_outline", "polygon_outline", "outline_from_file",
            "make_bag", "make_bag_mesh", "add_fold", "add_coarsen", "make_check", "check_report",
@@ -67,14 +71,9 @@ def outline_from_file(path, sketch="Sketch", doc=None, name="Outline"):
     return outline_sketch.sketch_from_file(_document(doc), path, sketch, name)
 
 
-def _view_provider(obj, kind):
+def _view_provider(obj):
     if FreeCAD.GuiUp:
-        if kind in ("Coarsen", "Check"):
-            from .gui import coarsen_check_commands
-            coarsen_check_commands.attach(obj, kind)
-            return
-        from .gui import view_providers
-        view_providers.attach(obj, kind)
+        view_providers.attach(obj)
 
 
 def make_bag(outline, bottom_outline=None, gap=DEFAULT_GAP, name="Bag"):
@@ -94,7 +93,7 @@ def make_bag(outline, bottom_outline=None, gap=DEFAULT_GAP, name="Bag"):
     obj.Outline = outline
     obj.BottomOutline = bottom_outline
     obj.Gap = float(gap)
-    _view_provider(obj, "Bag")
+    _view_provider(obj)
     return obj
 
 
@@ -104,7 +103,6 @@ def make_bag_mesh(bag, size=DEFAULT_SIZE, elements="quad", name="BagMesh",
 
     max_elements: a mesh estimated to have more elements is refused before Gmsh runs
     (0: no limit)."""
-    import ObjectsFem
     if bag is None or not isinstance(getattr(bag, "Proxy", None), Bag):
         raise AirbagFoldError(f"bag must be a Bag object, got {bag!r}")
     if elements not in ELEMENT_TYPES:
@@ -120,14 +118,8 @@ def make_bag_mesh(bag, size=DEFAULT_SIZE, elements="quad", name="BagMesh",
     obj.ElementSize = float(size)
     obj.ElementType = elements
     obj.ElementLimit = max_elements
-    _view_provider(obj, "BagMesh")
+    _view_provider(obj)
     return obj
-
-
-def _is_mesh_feature(obj):
-    """A BagMesh, a Fold, or any feature with layered data (a Coarsen)."""
-    return (isinstance(getattr(obj, "Proxy", None), (BagMesh, Fold))
-            or LayeredMeshStore.PROPERTY in getattr(obj, "PropertiesList", ()))
 
 
 def _line_source(line):
@@ -151,7 +143,7 @@ def add_fold(base, point=None, direction=None, width=DEFAULT_WIDTH, side="right"
     bend_resolution: element rows per half turn; clearance: least gap kept (mm);
     relax: relax the strained fabric on its layers (see README, Folds).
     """
-    if not _is_mesh_feature(base):
+    if not is_mesh_feature(base):
         raise AirbagFoldError(f"base must be a BagMesh or a Fold (or a Coarsen), got {base!r}")
     if side not in SIDES:
         raise AirbagFoldError(f"side must be 'left' or 'right', got {side!r}")
@@ -189,7 +181,7 @@ def add_fold(base, point=None, direction=None, width=DEFAULT_WIDTH, side="right"
     obj.Relax = relax
     if line is not None:
         obj.LineSource = source
-    _view_provider(obj, "Fold")
+    _view_provider(obj)
     return obj
 
 
@@ -202,7 +194,7 @@ def add_coarsen(base, target_size=0.0, bend_rows=DEFAULT_BEND_ROWS,
     lie from the input (mm); remesh: first mesh the refined planar facets anew through
     Gmsh.
     """
-    if not _is_mesh_feature(base):
+    if not is_mesh_feature(base):
         raise AirbagFoldError(f"base must be a BagMesh, Fold or Coarsen, got {base!r}")
     if not float(target_size) >= 0:
         raise AirbagFoldError(f"target_size must be 0 (the mesh size) or more mm, got "
@@ -221,7 +213,7 @@ def add_coarsen(base, target_size=0.0, bend_rows=DEFAULT_BEND_ROWS,
     obj.BendRows = bend_rows
     obj.Tolerance = float(tolerance)
     obj.Remesh = remesh
-    _view_provider(obj, "Coarsen")
+    _view_provider(obj)
     return obj
 
 
@@ -230,7 +222,7 @@ def make_check(base, E=FABRIC_E, rho=FABRIC_RHO, nu=FABRIC_NU, clearance_separat
     """Check feature of `base` (a BagMesh, Fold or Coarsen): the FE check as read-only
     properties.  E in MPa, rho in t/mm^3; clearance_separation in mm (0: three element
     sizes)."""
-    if not _is_mesh_feature(base):
+    if not is_mesh_feature(base):
         raise AirbagFoldError(f"base must be a BagMesh, Fold or Coarsen, got {base!r}")
     CheckSpec(E=float(E), rho=float(rho), nu=float(nu),
               clearance_separation=float(clearance_separation)).validate()
@@ -241,7 +233,7 @@ def make_check(base, E=FABRIC_E, rho=FABRIC_RHO, nu=FABRIC_NU, clearance_separat
     obj.Density = float(rho)
     obj.PoissonRatio = float(nu)
     obj.ClearanceSeparation = float(clearance_separation)
-    _view_provider(obj, "Check")
+    _view_provider(obj)
     return obj
 
 
@@ -355,7 +347,7 @@ def export(obj, path, format=None, **options):
     element_offset, part_offset, units, thickness, density, young, poisson, and for
     LS-DYNA inflation=True with end_time and the inflator values).
     """
-    if not _is_mesh_feature(obj):
+    if not is_mesh_feature(obj):
         raise AirbagFoldError(f"can only export a BagMesh, a Fold or a Coarsen, got "
                               f"{getattr(obj, 'Label', obj)!r}")
     check(obj)

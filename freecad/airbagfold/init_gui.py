@@ -1,7 +1,9 @@
-"""Registers the Airbag Fold workbench with FreeCAD's GUI."""
+"""Registers the Airbag Fold workbench with FreeCAD's GUI, and the view providers of
+restored objects that a file saved without the GUI lacks."""
 import FreeCADGui
 
 from . import icon_path
+from .features import restore_hooks
 
 
 class AirbagFoldWorkbench(FreeCADGui.Workbench):
@@ -10,15 +12,11 @@ class AirbagFoldWorkbench(FreeCADGui.Workbench):
     Icon = icon_path("AirbagFold")
 
     def Initialize(self):
-        from .gui import commands
-        self.appendToolbar("Airbag Fold", commands.COMMANDS)
-        self.appendMenu("Airbag Fold", commands.COMMANDS)
-        from .gui import coarsen_check_commands
-        self.appendToolbar("Airbag Fold", coarsen_check_commands.COMMANDS)
-        self.appendMenu("Airbag Fold", coarsen_check_commands.COMMANDS)
-        from .gui import export_command
-        self.appendToolbar("Airbag Fold", export_command.COMMANDS)
-        self.appendMenu("Airbag Fold", export_command.COMMANDS)
+        # FreeCAD's way: a workbench loads its commands when first activated.
+        from .gui import commands, export_command
+        for names in (commands.COMMANDS, export_command.COMMANDS):
+            self.appendToolbar("Airbag Fold", names)
+            self.appendMenu("Airbag Fold", names)
 
     def Activated(self):
         return
@@ -30,6 +28,13 @@ class AirbagFoldWorkbench(FreeCADGui.Workbench):
         return "Gui::PythonWorkbench"
 
 
+def _attach_missing_view_provider(obj):
+    # Loaded with the first restored object, not at start-up: the view providers load FEM.
+    from .gui.view_providers import attach_missing
+    attach_missing(obj)
+
+
+restore_hooks.add(_attach_missing_view_provider)
 # FreeCAD 0.20 may import this module twice (freecad.* namespace scan and InitGui.py shim).
 if "AirbagFoldWorkbench" not in FreeCADGui.listWorkbenches():
     FreeCADGui.addWorkbench(AirbagFoldWorkbench())

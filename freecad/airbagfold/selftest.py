@@ -8,6 +8,8 @@ import unittest
 
 import FreeCAD
 
+from . import api
+
 
 class TestAirbagFoldEndToEnd(unittest.TestCase):
     def setUp(self):
@@ -17,7 +19,6 @@ class TestAirbagFoldEndToEnd(unittest.TestCase):
         FreeCAD.closeDocument(self.doc.Name)
 
     def test_disc_bag_mesh_is_closed_and_exports(self):
-        from freecad.airbagfold import api
         outline = api.disc_outline(200, doc=self.doc)
         mesh = api.make_bag_mesh(api.make_bag(outline, gap=0.4), size=10)
         self.doc.recompute()

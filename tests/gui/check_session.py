@@ -2,15 +2,20 @@
 Check commands run from the selection, the Check's task panel (table, histogram) and the
 offending elements highlighted in the view.  Writes $AIRBAGFOLD_GUI_OUT/result.json."""
 import os
+import shutil
 import sys
+import tempfile
+import zipfile
 
 import FreeCAD
 import FreeCADGui
 from PySide import QtGui
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))  # for freecad_gui
-from freecad_gui import Session, screenshot, select  # noqa: E402
+from freecad_gui import REPO, Session, screenshot, select, view_providers_of  # noqa: E402
 
+# Saved in the GUI by version 0.1: names gui.coarsen_check_commands for two view providers.
+GUI_FIXTURE = os.path.join(REPO, "tests", "data", "gui_chain_v0_1.FCStd")
 session = Session("tests/artifacts/gui_check", table={})
 OUT, results, check = session.out, session.results, session.check
 
@@ -102,6 +107,43 @@ def run():
     after = screenshot(os.path.join(OUT, "check_after_close.png"))
     changed = changed_share(shot, after)
     check("highlight_shown_then_cleared", changed > 1e-4, changed)
+    FreeCAD.closeDocument(doc.Name)
+    old_gui_document()
+
+
+def old_gui_document():
+    """A document of version 0.1 opens with its view providers, those of Coarsen and Check
+    from the module path it names; saved again, it names where they live now."""
+    from freecad.airbagfold.gui import view_providers
+    folder = tempfile.mkdtemp(prefix="airbagfold-old-gui-")
+    path = os.path.join(folder, "gui_chain_v0_1.FCStd")
+    shutil.copy(GUI_FIXTURE, path)
+    doc = FreeCAD.openDocument(path)
+    QtGui.QApplication.processEvents()
+    check("old_gui_document_view_providers", *view_providers_of(doc, {
+        "Bag": view_providers.ViewProviderBag, "BagMesh": view_providers.ViewProviderBagMesh,
+        "Fold": view_providers.ViewProviderFold, "Coarsen": view_providers.ViewProviderCoarsen,
+        "Check": view_providers.ViewProviderCheck}))
+    check("old_gui_document_not_touched", not any(
+        "Touched" in o.State or "Invalid" in o.State for o in doc.Objects),
+        [(o.Name, o.State) for o in doc.Objects])
+    chk = doc.getObject("Check")
+    chk.ViewObject.Proxy.doubleClicked(chk.ViewObject)
+    QtGui.QApplication.processEvents()
+    check("old_gui_document_check_panel", FreeCADGui.Control.activeDialog()
+          and chk.ViewObject.Proxy.panel.table.rowCount() >= 14)
+    chk.ViewObject.Proxy.panel.accept()
+    QtGui.QApplication.processEvents()
+    again = os.path.join(folder, "saved_again.FCStd")
+    doc.saveAs(again)
+    FreeCAD.closeDocument(doc.Name)
+    with zipfile.ZipFile(again) as fcstd:
+        gui_xml = fcstd.read("GuiDocument.xml").decode()
+    check("saved_again_names_view_providers",
+          "coarsen_check_commands" not in gui_xml
+          and gui_xml.count('module="freecad.airbagfold.gui.view_providers"') == 5,
+          gui_xml.count('module="freecad.airbagfold.gui.view_providers"'))
+    shutil.rmtree(folder, ignore_errors=True)
 
 
 session.start(run)

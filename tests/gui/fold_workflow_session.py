@@ -500,6 +500,10 @@ def run():
     wait(300)
     good, bad = doc.getObject("Fold"), doc.getObject("Fold002")
     stored = meshes_of(doc, ["Fold", "Fold001"])
+    # saved without the GUI: the GUI gives each object its view provider as it opens
+    check("old_document_gets_view_providers", *freecad_gui.view_providers_of(doc, {
+        "Bag": view_providers.ViewProviderBag, "BagMesh": view_providers.ViewProviderBagMesh,
+        **{n: view_providers.ViewProviderFold for n in ("Fold", "Fold001", "Fold002")}}))
     check("old_document_gets_line_source", "LineSource" in good.PropertiesList
           and not good.LineSource)
     doc.recompute()

@@ -141,6 +141,14 @@ class Session:
             QtCore.QTimer.singleShot(0, QtCore.QCoreApplication.quit)
 
 
+def view_providers_of(doc, expected):
+    """(whether each object named in `expected` has a view provider of the class given for
+    it, {name: the class name of its view provider})."""
+    proxies = {name: doc.getObject(name).ViewObject.Proxy for name in expected}
+    return (all(isinstance(proxies[name], cls) for name, cls in expected.items()),
+            {name: type(proxy).__name__ for name, proxy in proxies.items()})
+
+
 def select(*items):
     """Select objects, or (object, sub-element name) pairs, as a user's clicks would."""
     import FreeCADGui

@@ -119,7 +119,7 @@ def run():
     from freecad.airbagfold.gui import commands
     count, objects = doc.UndoCount, len(doc.Objects)
     check("failed_command_rolled_back",
-          commands._run("Broken", doc, ["api.make_bag(None)"]) is False
+          commands.BagFromSketch().run(doc, ["api.make_bag(None)"]) is None
           and doc.UndoCount == count and len(doc.Objects) == objects
           and not doc.HasPendingTransaction, (doc.UndoCount, count))
 

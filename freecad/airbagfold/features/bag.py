@@ -1,5 +1,4 @@
 """Bag: the closed two-layer shell of a flat airbag, from one or two outline sketches."""
-import FreeCAD
 
 from ..adapters import bag_shape
 from ..core.errors import AirbagFoldError

@@ -10,6 +10,7 @@ from ..core.geometry import element_areas
 from ..core.layered_mesh import LayeredMesh
 from ..core.report import layer_count
 from ..adapters.femmesh_convert import to_femmesh
+from . import restore_hooks
 
 
 class Stateless:
@@ -44,9 +45,7 @@ class FeatureProxy(Stateless):
 
     def onDocumentRestored(self, obj):
         self.add_properties(obj)
-        if FreeCAD.GuiUp:  # a file saved without the GUI has no view providers of ours
-            from ..gui.view_providers import attach_missing
-            attach_missing(obj)
+        restore_hooks.run(obj)
 
 
 def add_property(obj, type_id, name, group, doc, default=None, read_only=False, hidden=False):
@@ -109,6 +108,43 @@ class LayeredMeshStore:
 
 
 _cache = {}
+
+
+def is_mesh_feature(obj):
+    """A BagMesh, Fold or Coarsen: any object holding a layered mesh."""
+    return LayeredMeshStore.PROPERTY in getattr(obj, "PropertiesList", ())
+
+
+def mesh_to_export(objects):
+    """The object to export among `objects`: the one with a layered mesh that no other of
+    them is built from."""
+    candidates = [o for o in objects if is_mesh_feature(o)]
+    if not candidates:
+        labels = ", ".join(o.Label for o in objects) or "nothing"
+        raise AirbagFoldError(f"select a BagMesh, Fold or Coarsen to export (got {labels})")
+    last = [o for o in candidates
+            if not any(o in other.OutListRecursive for other in candidates if other is not o)]
+    if len(last) != 1:
+        raise AirbagFoldError("select one mesh to export, got "
+                              + ", ".join(o.Label for o in last))
+    return last[0]
+
+
+def covered_objects(mesh):
+    """What a mesh feature covers in the 3D view, nearest first: what its proxy's bag()
+    names (its Base), that one's, ... down to the Bag."""
+    chain, seen = [], {mesh.Name}
+    current = _covered_by(mesh)
+    while current is not None and current.Name not in seen:
+        chain.append(current)
+        seen.add(current.Name)
+        current = _covered_by(current)
+    return chain
+
+
+def _covered_by(obj):
+    proxy = getattr(obj, "Proxy", None)
+    return proxy.bag(obj) if hasattr(proxy, "bag") else None
 
 
 def upstream_bag_mesh(obj):

@@ -8,22 +8,15 @@ import os
 
 import FreeCAD
 import FreeCADGui
+from PySide import QtGui
 
-from .. import icon_path
 from ..core.errors import AirbagFoldError
-from ..export import mesh_object
+from ..features.base import mesh_to_export
 from ..io.formats import EXPORT_FILTERS, FORMATS
+from . import selection
+from .command_base import Command, console_ref
 
 PARAMETERS = "User parameter:BaseApp/Preferences/Mod/AirbagFold"
-
-
-def _selected_mesh():
-    if FreeCAD.ActiveDocument is None:
-        return None
-    try:
-        return mesh_object(FreeCADGui.Selection.getSelection())
-    except AirbagFoldError:
-        return None
 
 
 def _with_extension(path, chosen_filter):
@@ -38,7 +31,6 @@ def _with_extension(path, chosen_filter):
 
 def ask_path(obj):
     """The file name from a save dialog, or None if cancelled."""
-    from PySide import QtGui
     params = FreeCAD.ParamGet(PARAMETERS)
     folder = params.GetString("ExportFolder", "") or os.path.dirname(obj.Document.FileName) \
         or os.path.expanduser("~")
@@ -58,35 +50,35 @@ def ask_path(obj):
     return path
 
 
-class ExportForSolver:
+def _selected_mesh(objects):
+    try:
+        return mesh_to_export(objects)
+    except AirbagFoldError:
+        return None
+
+
+class ExportForSolver(Command):
     """Write the selected mesh as a solver deck, the format chosen by the file name."""
 
-    def GetResources(self):
-        formats = ", ".join(f"{d} ({e[0]})" for d, e, _ in FORMATS.values())
-        return {"Pixmap": icon_path("AirbagFold_Export"),
-                "MenuText": "Export for solver",
-                "ToolTip": "Write the selected BagMesh, Fold or Coarsen with its reference "
-                           f"geometry for a crash solver:\n{formats}"}
+    ICON = "AirbagFold_Export"
+    MENU_TEXT = "Export for solver"
+    TOOLTIP = ("Write the selected BagMesh, Fold or Coarsen with its reference geometry for "
+               "a crash solver:\n"
+               + ", ".join(f"{d} ({e[0]})" for d, e, _ in FORMATS.values()))
+    CHANGES_DOCUMENT = False
 
-    def IsActive(self):
-        return _selected_mesh() is not None
+    def accepts(self, objects):
+        return _selected_mesh(objects) is not None
 
     def Activated(self):
-        obj = _selected_mesh()
+        obj = _selected_mesh(selection.selected())
         if obj is None:
             return
         path = ask_path(obj)
         if path is None:
             return
-        try:
-            FreeCADGui.doCommand("from freecad.airbagfold import api")
-            FreeCADGui.doCommand(
-                f"api.export(App.getDocument({obj.Document.Name!r}).getObject({obj.Name!r}), "
-                f"{path!r})")
-        except Exception as error:  # whatever the writer raised: the user reads it
-            FreeCAD.Console.PrintError(f"Export for solver: {error}\n")
-            return
-        FreeCAD.Console.PrintMessage(f"Airbag Fold: wrote {obj.Label} to {path}\n")
+        if self.run(obj.Document, [f"api.export({console_ref(obj)}, {path!r})"]) is not None:
+            FreeCAD.Console.PrintMessage(f"Airbag Fold: wrote {obj.Label} to {path}\n")
 
 
 FreeCADGui.addCommand("AirbagFold_ExportForSolver", ExportForSolver())

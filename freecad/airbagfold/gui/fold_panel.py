@@ -11,15 +11,16 @@ import math
 
 import FreeCAD
 import FreeCADGui
+from pivy import coin
 from PySide import QtCore, QtGui
 
 from .. import icon_path
 from ..core.fold import SENSES, SIDES
-from ..features.base import LayeredMeshStore
-from .commands import _ref as ref
-from .selection import selected_line
+from ..features.base import LayeredMeshStore, covered_objects
+from .command_base import console_ref
+from .display import refresh_icon
 from .fold_line_preview import FoldLinePreview
-from .view_providers import _upstream_of, refresh_icon
+from .selection import selected_line
 
 PREVIEW_DELAY_MS = 300  # typing in a field recomputes once the user pauses
 
@@ -53,7 +54,7 @@ class FoldTaskPanel:
         self.fold = fold
         self.doc = fold.Document
         self.name = fold.Name
-        self.ref = ref(fold)
+        self.ref = console_ref(fold)
         # The Fold command opened the transaction and created the fold in it: join it.
         self.joined = self.doc.HasPendingTransaction
         if not self.joined:
@@ -276,8 +277,8 @@ class FoldTaskPanel:
 
     def follow(self, obj, subname=""):
         """Make the fold follow a sketch line, straight edge or datum line."""
-        self._queue("LineSource", f"({ref(obj)}, [{subname!r}])" if subname
-                    else f"({ref(obj)}, [])")
+        self._queue("LineSource", f"({console_ref(obj)}, [{subname!r}])" if subname
+                    else f"({console_ref(obj)}, [])")
         self._show_source((obj, [subname]))
         self.apply()
 
@@ -293,7 +294,6 @@ class FoldTaskPanel:
     # -- picking two points ----------------------------------------------------------------
 
     def _pick_toggled(self, on):
-        from pivy import coin
         if on and self.pick_callback is None:
             self.picked = []
             self.pick_callback = self.view.addEventCallbackPivy(
@@ -303,7 +303,6 @@ class FoldTaskPanel:
             self._stop_picking()
 
     def _stop_picking(self):
-        from pivy import coin
         if self.pick_callback is not None:
             self.view.removeEventCallbackPivy(coin.SoMouseButtonEvent.getClassTypeId(),
                                               self.pick_callback)
@@ -314,7 +313,6 @@ class FoldTaskPanel:
             self.pick_points.blockSignals(False)
 
     def _on_click(self, callback):
-        from pivy import coin
         event = callback.getEvent()
         if (event.getButton() != coin.SoMouseButtonEvent.BUTTON1
                 or event.getState() != coin.SoButtonEvent.DOWN):
@@ -352,7 +350,7 @@ class FoldTaskPanel:
     # -- document --------------------------------------------------------------------------
 
     def _upstream(self):
-        return _upstream_of(self.fold)
+        return covered_objects(self.fold)
 
     def apply(self):
         """Send the queued changes to the fold as console lines; recompute if live."""

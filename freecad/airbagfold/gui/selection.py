@@ -1,20 +1,20 @@
-"""What the GUI selection holds for the fold tools: a mesh feature to fold, a fold line."""
+"""What the GUI selection holds for the workbench's commands: the selected objects, a mesh
+feature to fold, a fold line."""
+import FreeCAD
 import FreeCADGui
+import Part
 
-from ..features.base import LayeredMeshStore
+from ..features.base import is_mesh_feature
 
-MESH_TYPES = ("AirbagFold::BagMesh", "AirbagFold::Fold", "AirbagFold::Coarsen")
 DATUM_LINE_TYPES = ("App::Line", "PartDesign::Line")
 
 
-def is_mesh_feature(obj):
-    """A BagMesh, Fold or Coarsen: known by its proxy's Type, or by its layered data."""
-    return (getattr(getattr(obj, "Proxy", None), "Type", None) in MESH_TYPES
-            or LayeredMeshStore.PROPERTY in getattr(obj, "PropertiesList", ()))
+def selected():
+    """The selected objects (none without an active document)."""
+    return FreeCADGui.Selection.getSelection() if FreeCAD.ActiveDocument else []
 
 
 def _is_straight(edge):
-    import Part
     return isinstance(edge.Curve, (Part.Line, Part.LineSegment))
 
 

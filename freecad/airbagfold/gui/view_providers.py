@@ -1,6 +1,8 @@
-"""View providers of the workbench's objects.
+"""View providers of the workbench's objects, and attach(), which gives an object the one
+its proxy's Type names.
 
-Module and class names are stored in saved documents: never rename them.
+Module and class names are stored in saved documents: never rename them (a class that
+moves here keeps an alias module at its old path, as coarsen_check_commands.py).
 """
 import FreeCAD
 import FreeCADGui
@@ -9,8 +11,11 @@ from PySide import QtCore
 
 from .. import icon_path
 from ..core.layered_mesh import KIND_BEND, KIND_TRANSIENT, KIND_TRANSIENT_BEND
-from ..features.base import LayeredMeshStore, Stateless
+from ..features.base import LayeredMeshStore, Stateless, covered_objects
 from ..io.render import BEND_TINT, PART_COLOURS, TRANSIENT_TINT
+from .check_panel import CheckTaskPanel
+from .display import hide, is_restoring, refresh_icon
+from .fold_panel import FoldTaskPanel
 
 # FEM's mesh display modes, most readable first: element edges, no node dots (which
 # clutter a fine mesh); names may differ between FreeCAD releases.
@@ -41,6 +46,9 @@ class ViewProviderProxy(Stateless):
     def onChanged(self, vobj, prop):
         return
 
+    def show_new(self, obj):
+        """What the view of a new object shows first (attach() calls it)."""
+
 
 class ViewProviderBag(ViewProviderProxy):
     """Bag: shows its outline sketches as children, hidden under it."""
@@ -52,8 +60,12 @@ class ViewProviderBag(ViewProviderProxy):
         return [s for s in (obj.Outline, obj.BottomOutline) if s is not None]
 
     def updateData(self, obj, prop):
-        if prop in ("Outline", "BottomOutline") and not _loading(obj):
-            _hide(getattr(obj, prop))
+        if prop in ("Outline", "BottomOutline") and not is_restoring(obj):
+            hide(getattr(obj, prop))
+
+    def show_new(self, obj):
+        for sketch in (obj.Outline, obj.BottomOutline):
+            hide(sketch)
 
 
 class ViewProviderBagMesh(ViewProviderProxy):
@@ -87,9 +99,14 @@ class ViewProviderBagMesh(ViewProviderProxy):
 
     def onChanged(self, vobj, prop):
         # Showing the mesh hides the bag it covers.
-        if prop == "Visibility" and vobj.Visibility and not _loading(vobj.Object):
-            for upstream in _upstream_of(vobj.Object):
-                _hide(upstream)
+        if prop == "Visibility" and vobj.Visibility and not is_restoring(vobj.Object):
+            for upstream in covered_objects(vobj.Object):
+                hide(upstream)
+
+    def show_new(self, obj):
+        _draw_as_mesh(self.ViewObject)
+        for upstream in covered_objects(obj):
+            hide(upstream)
 
 
 class ViewProviderFold(ViewProviderBagMesh):
@@ -121,7 +138,6 @@ class ViewProviderFold(ViewProviderBagMesh):
             return super().setEdit(vobj, mode)
         if mode != 0:
             return None  # FreeCAD's own modes (transform, ...)
-        from .fold_panel import FoldTaskPanel
         FreeCADGui.Control.showDialog(FoldTaskPanel(vobj.Object))
         return True
 
@@ -142,27 +158,36 @@ class ViewProviderFold(ViewProviderBagMesh):
         return True
 
 
-def refresh_icon(obj):
-    """Have the tree ask for the icon again (a fold's icon shows its error state)."""
-    vobj = getattr(obj, "ViewObject", None)
-    if vobj is not None and hasattr(vobj, "signalChangeIcon"):
-        vobj.signalChangeIcon()
+class ViewProviderCoarsen(ViewProviderFold):
+    """Coarsen result: drawn by FEM's mesh view provider; showing it hides its Base."""
+
+    ICON = "AirbagFold_Coarsen"
+
+    def show_new(self, obj):
+        _draw_as_mesh(self.ViewObject)
+        hide(obj.Base)
 
 
-def _bag_of(mesh):
-    proxy = getattr(mesh, "Proxy", None)
-    return proxy.bag(mesh) if hasattr(proxy, "bag") else None
+class ViewProviderCheck(ViewProviderProxy):
+    """Check: no geometry of its own; double-click opens its task panel."""
 
+    ICON = "AirbagFold_Check"
 
-def _upstream_of(mesh):
-    """The results a mesh feature covers: its Base, that one's Base, ... down to the Bag."""
-    chain, seen = [], {mesh.Name}
-    current = _bag_of(mesh)
-    while current is not None and current.Name not in seen:
-        chain.append(current)
-        seen.add(current.Name)
-        current = _bag_of(current)
-    return chain
+    def claimChildren(self):
+        return []
+
+    def doubleClicked(self, vobj):
+        FreeCADGui.ActiveDocument.setEdit(vobj.Object.Name)
+        return True
+
+    def setEdit(self, vobj, mode=0):
+        self.panel = CheckTaskPanel(vobj.Object)
+        FreeCADGui.Control.showDialog(self.panel)
+        return True
+
+    def unsetEdit(self, vobj, mode=0):
+        FreeCADGui.Control.closeDialog()
+        return True
 
 
 def element_colours(mesh):
@@ -204,17 +229,6 @@ def _colour_later(obj):
     QtCore.QTimer.singleShot(0, colour)
 
 
-def _loading(obj):
-    """True while the document is restored or undone: keep the visibilities it brings."""
-    doc = obj.Document
-    return doc.Restoring or doc.Transacting
-
-
-def _hide(obj):
-    if obj is not None and getattr(obj, "ViewObject", None) is not None:
-        obj.ViewObject.Visibility = False
-
-
 def _draw_as_mesh(vobj):
     """Draw a mesh result in the first of MESH_DISPLAY_MODES that FEM's view provider
     offers, in MESH_COLOUR."""
@@ -225,37 +239,30 @@ def _draw_as_mesh(vobj):
     vobj.ShapeColor = MESH_COLOUR
 
 
-KINDS = {"AirbagFold::Bag": "Bag", "AirbagFold::BagMesh": "BagMesh", "AirbagFold::Fold": "Fold",
-         "AirbagFold::Coarsen": "Coarsen", "AirbagFold::Check": "Check"}
+# The view provider of each proxy Type.
+VIEW_PROVIDERS = {"AirbagFold::Bag": ViewProviderBag,
+                  "AirbagFold::BagMesh": ViewProviderBagMesh,
+                  "AirbagFold::Fold": ViewProviderFold,
+                  "AirbagFold::Coarsen": ViewProviderCoarsen,
+                  "AirbagFold::Check": ViewProviderCheck}
+
+
+def attach(obj):
+    """Give a new object of ours the view provider its proxy's Type names (the api calls
+    this when GuiUp); no-op for an object without a view."""
+    vobj = getattr(obj, "ViewObject", None)
+    if vobj is None:
+        return
+    kind = getattr(getattr(obj, "Proxy", None), "Type", None)
+    if kind not in VIEW_PROVIDERS:
+        raise ValueError(f"no view provider for {obj.Label} (proxy type {kind!r})")
+    VIEW_PROVIDERS[kind](vobj).show_new(obj)
 
 
 def attach_missing(obj):
     """Give a restored object its view provider if the file brought none (a document saved
-    without the GUI): FreeCAD then made a plain one."""
+    without the GUI: FreeCAD then made a plain one)."""
     vobj = getattr(obj, "ViewObject", None)
-    kind = KINDS.get(getattr(getattr(obj, "Proxy", None), "Type", None))
-    if vobj is None or not kind or getattr(vobj, "Proxy", None):
-        return
-    if kind in ("Coarsen", "Check"):  # their view providers live with their commands
-        from . import coarsen_check_commands
-        coarsen_check_commands.attach(obj, kind)
-    else:
-        attach(obj, kind)
-
-
-def attach(obj, kind):
-    """Give a new Bag, BagMesh or Fold object its view provider (called by the api when GuiUp)."""
-    vobj = obj.ViewObject
-    if vobj is None:
-        return
-    if kind == "Bag":
-        ViewProviderBag(vobj)
-        for sketch in (obj.Outline, obj.BottomOutline):
-            _hide(sketch)
-    elif kind in ("BagMesh", "Fold"):
-        (ViewProviderBagMesh if kind == "BagMesh" else ViewProviderFold)(vobj)
-        _draw_as_mesh(vobj)
-        for upstream in _upstream_of(obj):
-            _hide(upstream)
-    else:
-        raise ValueError(f"unknown view provider kind {kind!r}")
+    kind = getattr(getattr(obj, "Proxy", None), "Type", None)
+    if vobj is not None and kind in VIEW_PROVIDERS and not getattr(vobj, "Proxy", None):
+        attach(obj)
