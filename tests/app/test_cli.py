@@ -165,13 +165,13 @@ def test_quality_limits_warn_and_strict_fails(tmp_path):
     result = run_cli(["run", os.path.join(REPO, "examples", "paper_case_study.json"),
                       "--out", str(out), "--no-pictures", "--strict"], tmp_path)
     assert result.returncode == 3, result.stderr
-    assert re.search(r"warning: transient bend fabric stretched by [\d.]+ % \(limit 30 %\) at "
+    assert re.search(r"warning: transient fabric stretched by [\d.]+ % \(limit 10 %\) at "
                      r"\(-?[\d.]+, -?[\d.]+, -?[\d.]+\) mm", result.stderr), result.stderr
     assert "quality limits exceeded (see the warnings above and report.json); failing " \
            "(--strict)" in result.stderr
     report = json.loads((out / "report.json").read_text())
     limits = {w["limit"] for w in report["warnings"]}
-    assert "strain_percent.transient bend" in limits
+    assert {"strain_percent.transient", "strain_percent.transient bend"} <= limits
     assert all(abs(w["value"]) > abs(w["allowed"]) for w in report["warnings"])
     assert (out / "paper_case_study.k").is_file()
     flat = tmp_path / "flat"
