@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .geometry import element_areas
+from .geometry import element_areas, element_side_lengths
 from .layered_mesh import KIND_NAMES
 from .topology import edge_incidence
 
@@ -44,16 +44,17 @@ def _percentile(values, q):
     return float(100 * np.percentile(values, q)) if len(values) else None
 
 
-def strained_shares(mesh, edges=None):
+def strained_shares(mesh):
     """Percent of the reference fabric area whose elements have an edge with |strain|,
-    and with stretch, beyond each SHARE_LEVELS: {"over_1_percent": ..., ...}."""
-    edges = edges or signed_edge_strain(mesh)
-    owner, per_half = edges.owner, edges.strain[edges.inverse]
+    and with stretch, beyond each SHARE_LEVELS: {"over_1_percent": ..., ...}.  An
+    element's edges are its sides, so no edge list is needed (the fold asks this of every
+    candidate)."""
+    ref_length = element_side_lengths(mesh.reference, mesh.elements)
+    side = (element_side_lengths(mesh.positions, mesh.elements) - ref_length) \
+        / np.maximum(ref_length, 1e-300)
+    worst_abs = np.abs(side).max(axis=1)
+    worst_stretch = side.max(axis=1)
     ref_area = element_areas(mesh.reference, mesh.elements)
-    worst_abs = np.zeros(mesh.n_elements)
-    worst_stretch = np.zeros(mesh.n_elements)
-    np.maximum.at(worst_abs, owner, np.abs(per_half))
-    np.maximum.at(worst_stretch, owner, per_half)
     total = float(ref_area.sum())
     shares = {}
     for level in SHARE_LEVELS:
@@ -90,7 +91,7 @@ def fidelity_figures(mesh, edges=None):
             "stretch_p99_percent": _percentile(np.maximum(e, 0.0), 99) or 0.0,
             "compression_max_percent": -float(100 * squeeze.max()) if len(squeeze) else 0.0,
             "compression_p99_percent": -(_percentile(np.maximum(-e, 0.0), 99) or 0.0)}
-    shares = strained_shares(mesh, edges)
+    shares = strained_shares(mesh)
     ref_area = element_areas(mesh.reference, mesh.elements)
     area = element_areas(mesh.positions, mesh.elements)
     change = np.abs(area - ref_area) / np.maximum(ref_area, 1e-300)
