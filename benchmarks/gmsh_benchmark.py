@@ -29,8 +29,8 @@ def demo_input(folder, size):
     from freecad.airbagfold import api, gmsh_mesher
     doc = FreeCAD.newDocument("GmshBenchmark")
     try:
-        bag = api.make_bag(api.disc_outline(640, doc=doc), gap=0.4)
-        mesh = api.make_bag_mesh(bag, size=size)
+        bag = api.add_bag(api.disc_outline(640, doc=doc), gap=0.4)
+        mesh = api.add_bag_mesh(bag, size=size)
         doc.recompute([bag])
         gmsh_mesher.configure(mesh, size, quads=True)
         tools = GmshTools(mesh)

@@ -23,7 +23,7 @@ def main():
     out = os.path.join(REPO, "docs", "images")
     os.makedirs(out, exist_ok=True)
     doc = FreeCAD.newDocument("pictures")
-    mesh_obj = api.make_bag_mesh(api.make_bag(api.rectangle_outline(300, 200, doc=doc)),
+    mesh_obj = api.add_bag_mesh(api.add_bag(api.rectangle_outline(300, 200, doc=doc)),
                                  size=10)
     doc.recompute()
     flat = api.layered_mesh(mesh_obj)

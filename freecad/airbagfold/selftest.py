@@ -20,7 +20,7 @@ class TestAirbagFoldEndToEnd(unittest.TestCase):
 
     def test_disc_bag_mesh_is_closed_and_exports(self):
         outline = api.disc_outline(200, doc=self.doc)
-        mesh = api.make_bag_mesh(api.make_bag(outline, gap=0.4), size=10)
+        mesh = api.add_bag_mesh(api.add_bag(outline, gap=0.4), size=10)
         self.doc.recompute()
         report = api.report(mesh)
         self.assertTrue(report["closed"])

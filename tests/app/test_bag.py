@@ -14,7 +14,7 @@ def recompute_error(doc, obj):
 
 
 def test_disc_bag_is_a_closed_shell_with_exact_area(doc):
-    bag = api.make_bag(api.disc_outline(640, doc=doc), gap=0.4)
+    bag = api.add_bag(api.disc_outline(640, doc=doc), gap=0.4)
     doc.recompute()
     assert bag.Shape.ShapeType == "Shell" and bag.Shape.isClosed()
     assert bag.Shape.Area == pytest.approx(2 * math.pi * 320 ** 2 + math.pi * 640 * 0.4,
@@ -26,7 +26,7 @@ def test_disc_bag_is_a_closed_shell_with_exact_area(doc):
 def test_two_outlines_give_an_inclined_rim(doc):
     top = api.rectangle_outline(400, 300, doc=doc, name="Top")
     bottom = api.rectangle_outline(420, 320, doc=doc, name="Bottom")
-    bag = api.make_bag(top, bottom, gap=0.5)
+    bag = api.add_bag(top, bottom, gap=0.5)
     doc.recompute()
     assert bag.Shape.isClosed()
     box = bag.Shape.BoundBox
@@ -36,7 +36,7 @@ def test_two_outlines_give_an_inclined_rim(doc):
 def test_sketch_at_a_height_is_moved_to_the_bag_plane(doc, freecad):
     sketch = api.disc_outline(100, doc=doc)
     sketch.Placement.Base = freecad.Vector(0, 0, 25)
-    bag = api.make_bag(sketch)
+    bag = api.add_bag(sketch)
     doc.recompute()
     assert bag.Shape.BoundBox.ZMin == pytest.approx(0.0)
 
@@ -47,7 +47,7 @@ def test_open_sketch_is_refused(doc, freecad):
     V = freecad.Vector
     sketch.addGeometry(Part.LineSegment(V(0, 0, 0), V(100, 0, 0)))
     sketch.addGeometry(Part.LineSegment(V(100, 0, 0), V(100, 80, 0)))
-    bag = api.make_bag(sketch)
+    bag = api.add_bag(sketch)
     assert "is not closed" in recompute_error(doc, bag)
     assert "Invalid" not in sketch.State
 
@@ -59,7 +59,7 @@ def test_self_intersecting_sketch_is_refused(doc, freecad):
     pts = [V(0, 0, 0), V(100, 100, 0), V(100, 0, 0), V(0, 100, 0)]
     for a, b in zip(pts, pts[1:] + pts[:1]):
         sketch.addGeometry(Part.LineSegment(a, b))
-    bag = api.make_bag(sketch)
+    bag = api.add_bag(sketch)
     message = recompute_error(doc, bag)
     assert "self-intersecting" in message or "closed wires" in message
 
@@ -67,7 +67,7 @@ def test_self_intersecting_sketch_is_refused(doc, freecad):
 def test_sketch_not_parallel_to_xy_is_refused(doc, freecad):
     sketch = api.disc_outline(100, doc=doc)
     sketch.Placement = freecad.Placement(freecad.Vector(), freecad.Rotation(freecad.Vector(1, 0, 0), 30))
-    bag = api.make_bag(sketch)
+    bag = api.add_bag(sketch)
     assert "not parallel to the XY plane" in recompute_error(doc, bag)
 
 
@@ -88,18 +88,18 @@ def test_outline_with_an_opening_is_refused(doc, freecad):
     import Part
     sketch = api.disc_outline(300, doc=doc)
     sketch.addGeometry(Part.Circle(freecad.Vector(0, 0, 0), freecad.Vector(0, 0, 1), 20))
-    bag = api.make_bag(sketch)
+    bag = api.add_bag(sketch)
     assert "openings" in recompute_error(doc, bag)
 
 
 def test_gap_must_be_positive(doc):
     outline = api.disc_outline(100, doc=doc)
     with pytest.raises(AirbagFoldError, match="gap must be greater than 0 mm, got -1"):
-        api.make_bag(outline, gap=-1)
-    bag = api.make_bag(outline)
+        api.add_bag(outline, gap=-1)
+    bag = api.add_bag(outline)
     doc.recompute()
     bag.Gap = 0
-    assert "Gap must be greater than 0 mm, got 0 mm" in recompute_error(doc, bag)
+    assert "Bag.Gap: must be greater than 0 mm, got 0.0" in recompute_error(doc, bag)
     assert "Invalid" not in outline.State
 
 

@@ -125,12 +125,12 @@ def test_sketch_from_file_with_arcs_and_splines(tmp_path, freecad):
 
 
 def test_mesh_size_errors_leave_the_bag_intact(doc):
-    bag = api.make_bag(api.disc_outline(200, doc=doc))
+    bag = api.add_bag(api.disc_outline(200, doc=doc))
     with pytest.raises(AirbagFoldError, match="size must be greater than 0 mm, got 0"):
-        api.make_bag_mesh(bag, size=0)
+        api.add_bag_mesh(bag, size=0)
     with pytest.raises(AirbagFoldError, match="elements must be one of quad, tria, got 'hex'"):
-        api.make_bag_mesh(bag, elements="hex")
-    mesh = api.make_bag_mesh(bag, size=250)
+        api.add_bag_mesh(bag, elements="hex")
+    mesh = api.add_bag_mesh(bag, size=250)
     doc.recompute()
     assert "Invalid" in mesh.State
     assert "ElementSize 250 mm is larger than the bag (200 mm across)" in mesh.getStatusString()
@@ -144,8 +144,8 @@ def test_mesh_size_errors_leave_the_bag_intact(doc):
 
 def test_upstream_edit_recomputes_the_mesh(doc):
     outline = api.disc_outline(200, doc=doc)
-    bag = api.make_bag(outline)
-    mesh = api.make_bag_mesh(bag, size=10)
+    bag = api.add_bag(outline)
+    mesh = api.add_bag_mesh(bag, size=10)
     doc.recompute()
     before = api.report(mesh)["area_mm2"]["total"]
     outline.setDatum(1, 300.0)                  # the diameter constraint
@@ -159,12 +159,13 @@ def test_upstream_edit_recomputes_the_mesh(doc):
     # a failing upstream edit leaves the mesh reporting the failure, not stale figures
     bag.Gap = -1
     doc.recompute()
-    with pytest.raises(AirbagFoldError, match="Bag failed: .*Gap must be greater than 0"):
+    with pytest.raises(AirbagFoldError,     # the Length property holds -1 as 0
+                       match=r"Bag failed: Bag\.Gap: must be greater than 0 mm, got 0\.0"):
         api.report(mesh)
 
 
 def test_saved_document_reopens_with_identical_mesh_without_recompute(doc, tmp_path, freecad):
-    mesh = api.make_bag_mesh(api.make_bag(api.disc_outline(300, doc=doc)), size=15,
+    mesh = api.add_bag_mesh(api.add_bag(api.disc_outline(300, doc=doc)), size=15,
                              elements="tria")
     doc.recompute()
     assert_reopens_identical(freecad, doc, mesh, str(tmp_path / "saved.FCStd"))
@@ -185,8 +186,8 @@ def test_a_gmsh_that_writes_no_mesh_is_named_and_tried_again(doc, freecad, tmp_p
     prefs.SetBool("UseStandardGmshLocation", False)
     prefs.SetString("gmshBinaryPath", str(crashing))
     try:
-        bag = api.make_bag(api.disc_outline(200, doc=doc))
-        mesh = api.make_bag_mesh(bag, size=20)
+        bag = api.add_bag(api.disc_outline(200, doc=doc))
+        mesh = api.add_bag_mesh(bag, size=20)
         doc.recompute()
         assert "Invalid" in mesh.State and "Invalid" not in bag.State
         assert f"made no mesh in {GMSH_ATTEMPTS} runs" in api.error_of(mesh)
@@ -207,7 +208,7 @@ def test_meshing_leaves_no_temporary_folder(doc):
     import glob
     import tempfile
     before = set(glob.glob(os.path.join(tempfile.gettempdir(), "fcfem_*")))
-    mesh = api.make_bag_mesh(api.make_bag(api.disc_outline(200, doc=doc)), size=20)
+    mesh = api.add_bag_mesh(api.add_bag(api.disc_outline(200, doc=doc)), size=20)
     doc.recompute()
     assert mesh.FemMesh.FaceCount > 0
     assert set(glob.glob(os.path.join(tempfile.gettempdir(), "fcfem_*"))) - before == set()
@@ -218,8 +219,8 @@ def test_the_element_estimate_that_guards_gmsh_is_close(doc, elements):
     """The count the limit is judged on (estimated before Gmsh runs) is within 15 % of what
     Gmsh makes, so that the limit means what it says."""
     from freecad.airbagfold.core.limits import estimated_elements
-    bag = api.make_bag(api.polygon_outline([(0, 0), (300, 0), (300, 120), (80, 200)], doc=doc))
-    mesh = api.make_bag_mesh(bag, size=8, elements=elements)
+    bag = api.add_bag(api.polygon_outline([(0, 0), (300, 0), (300, 120), (80, 200)], doc=doc))
+    mesh = api.add_bag_mesh(bag, size=8, elements=elements)
     doc.recompute()
     estimate = estimated_elements(bag.Shape.Area, bag.Outline.Shape.Length, 8.0, elements)
     assert abs(estimate - mesh.ElementCount) < 0.15 * mesh.ElementCount, (estimate,

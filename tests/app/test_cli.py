@@ -64,7 +64,7 @@ BASE = {"name": "bad", "bag": {"outline": {"disc": {"diameter": 300}}}, "mesh": 
 
 @pytest.mark.parametrize("change, message", [
     ({"meshing": {}}, "plan: unknown key 'meshing'"),
-    ({"mesh": {"size": -5}}, "plan.mesh.size: must be greater than 0, got -5"),
+    ({"mesh": {"size": -5}}, "plan.mesh.size: must be greater than 0 mm, got -5"),
     ({"mesh": {"size": 400}}, "ElementSize 400 mm is larger than the bag (300 mm across)"),
     ({"mesh": {"size": 0.1}}, "BagMesh: ElementSize 0.1 mm gives about 16,"),
     ({"mesh": {"size": 0.1}}, "elements, above the limit of 2,000,000 (raise ElementLimit, "
@@ -72,7 +72,7 @@ BASE = {"name": "bad", "bag": {"outline": {"disc": {"diameter": 300}}}, "mesh": 
     ({"mesh": {"size": 10, "max_elements": 500}},
      "ElementSize 10 mm gives about 1,73"),
     ({"mesh": {"size": 10, "max_elements": -1}},
-     "plan.mesh.max_elements: expected a whole number >= 0, got -1"),
+     "plan.mesh.max_elements: must be a whole number >= 0, got -1"),
     ({"bag": {"outline": {"disc": {"diameter": 300}}, "gap": 1e6}},
      "Bag: Gap 1e+06 mm is too large for the bag: at most 5 % of its smaller extent (300 mm), "
      "15 mm"),

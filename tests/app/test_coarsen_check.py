@@ -119,10 +119,10 @@ def test_two_chord_folds_coarsen_to_the_count_target(tmp_path, freecad):
 
 @pytest.fixture
 def chain(doc):
-    mesh = api.make_bag_mesh(api.make_bag(api.disc_outline(400, doc=doc)), size=12)
+    mesh = api.add_bag_mesh(api.add_bag(api.disc_outline(400, doc=doc)), size=12)
     f1 = api.add_fold(mesh, (100, 0), (0, 1), width=4, side="right", sense="clockwise")
     coarse = api.add_coarsen(f1)
-    check = api.make_check(coarse)
+    check = api.add_check(coarse)
     doc.recompute()
     return mesh, f1, coarse, check
 
@@ -177,18 +177,18 @@ def test_failures_go_to_the_error_state(chain, doc, freecad):
     coarse.Tolerance = 0.0
     doc.recompute()
     assert "Invalid" in coarse.State
-    assert "geometric tolerance must be greater than 0 mm" in coarse.getStatusString()
+    assert "Coarsen.Tolerance: must be greater than 0 mm, got 0.0" in coarse.getStatusString()
     assert np.array_equal(api.layered_mesh(f1).positions, good)
-    with pytest.raises(AirbagFoldError, match="tolerance"):
+    with pytest.raises(AirbagFoldError, match="Tolerance: must be greater than 0 mm"):
         api.report(coarse)
     with pytest.raises(AirbagFoldError):
         api.check_report(check)
     with pytest.raises(AirbagFoldError, match="base must be a BagMesh, Fold or Coarsen"):
         api.add_coarsen(doc.getObject("Bag"))
-    with pytest.raises(AirbagFoldError, match="remesh must be True or False, got 'yes'"):
+    with pytest.raises(AirbagFoldError, match="remesh must be true or false, got 'yes'"):
         api.add_coarsen(f1, remesh="yes")
-    with pytest.raises(AirbagFoldError, match="E must be greater than 0"):
-        api.make_check(f1, E=0)
+    with pytest.raises(AirbagFoldError, match="E must be greater than 0 MPa, got 0"):
+        api.add_check(f1, E=0)
 
 
 def test_coarsen_reopens_identical(chain, doc, tmp_path, freecad):
@@ -197,8 +197,8 @@ def test_coarsen_reopens_identical(chain, doc, tmp_path, freecad):
 
 @pytest.mark.parametrize("coarsen, message", [
     ({"size": 3}, "plan.coarsen: unknown key 'size'"),
-    ({"target_size": -1}, "plan.coarsen.target_size: must be greater than 0"),
-    ({"bend_rows": 1.5}, "plan.coarsen.bend_rows: expected a whole number"),
+    ({"target_size": -1}, "plan.coarsen.target_size: must be 0 mm or more, got -1"),
+    ({"bend_rows": 1.5}, "plan.coarsen.bend_rows: must be a whole number from 1 to 64, got 1.5"),
     ([], "plan.coarsen: expected an object"), (0, "plan.coarsen: expected an object")])
 def test_plan_coarsen_key_is_validated(coarsen, message):
     data = json.load(open(PAPER))

@@ -24,7 +24,7 @@ FORMATS = ["k", "pc", "rad", "inp", "bdf", "vtu"]
 
 @pytest.fixture
 def folded(doc):
-    mesh = api.make_bag_mesh(api.make_bag(api.disc_outline(240, doc=doc)), size=15)
+    mesh = api.add_bag_mesh(api.add_bag(api.disc_outline(240, doc=doc)), size=15)
     fold = api.add_fold(mesh, (50, 0), (0, 1), width=4, side="right", sense="clockwise")
     doc.recompute()
     return mesh, fold
@@ -159,6 +159,7 @@ def test_plan_export_options_reach_every_deck(tmp_path):
 def test_plan_refuses_an_unknown_format(tmp_path):
     plan = {"name": "small", "bag": {"outline": {"disc": {"diameter": 200}}},
             "mesh": {"size": 20}, "export": ["k", "ansys"]}
-    with pytest.raises(AirbagFoldError, match=r"plan.export\[1\]: 'ansys' is not one of k, pc"):
+    with pytest.raises(AirbagFoldError, match=r'plan.export\[1\]: must be one of k, pc, rad, '
+                                              r'inp, bdf, vtu, got "ansys"'):
         run_plan(parse_plan(plan), str(tmp_path / "out"), progress=lambda message: None, pictures=False)
     assert not os.path.exists(tmp_path / "out")

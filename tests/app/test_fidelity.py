@@ -88,9 +88,9 @@ def test_strain_p99_at_most_5_percent(demo):
 
 
 def test_check_shows_the_fidelity_figures(doc):
-    mesh = api.make_bag_mesh(api.make_bag(api.disc_outline(300, doc=doc)), size=15)
+    mesh = api.add_bag_mesh(api.add_bag(api.disc_outline(300, doc=doc)), size=15)
     fold = api.add_fold(mesh, (60, 0), (0, 1), width=4, side="right", sense="clockwise")
-    check = api.make_check(fold)
+    check = api.add_check(fold)
     doc.recompute()
     figures = api.report(fold)["fidelity"]
     shares = figures["fabric_area_share_percent"]
@@ -111,14 +111,14 @@ HINT_SCRIPT = '''
 import FreeCAD
 from freecad.airbagfold import api
 doc = FreeCAD.newDocument("Hint")
-last = api.make_bag_mesh(api.make_bag(api.disc_outline(640, doc=doc)), size=10)
+last = api.add_bag_mesh(api.add_bag(api.disc_outline(640, doc=doc)), size=10)
 for p, d, side, sense in (((160, 0), (0, 1), "right", "clockwise"),
                           ((-160, 0), (0, 1), "left", "anticlockwise"),
                           ((0, 160), (1, 0), "left", "anticlockwise"),
                           ((0, -160), (1, 0), "right", "clockwise")):
     last = api.add_fold(last, p, d, width=4, side=side, sense=sense, name="Demo")
-check = api.make_check(last, name="FoldedCheck")
-check2 = api.make_check(api.add_coarsen(last), name="CoarseCheck")
+check = api.add_check(last, name="FoldedCheck")
+check2 = api.add_check(api.add_coarsen(last), name="CoarseCheck")
 doc.recompute()
 print("ADDED", check.AddedMass, check2.AddedMass)
 '''
@@ -144,13 +144,13 @@ def test_the_check_names_the_coarsen_where_it_would_help(tmp_path):
 
 
 def test_bad_values_of_the_new_calls_are_named_and_change_nothing(doc):
-    bag = api.make_bag(api.disc_outline(300, doc=doc))
+    bag = api.add_bag(api.disc_outline(300, doc=doc))
     before = [o.Name for o in doc.Objects]
     with pytest.raises(api.AirbagFoldError, match="max_elements must be a whole number >= 0, "
                                                   "got -1"):
-        api.make_bag_mesh(bag, size=15, max_elements=-1)
+        api.add_bag_mesh(bag, size=15, max_elements=-1)
     assert [o.Name for o in doc.Objects] == before
-    mesh = api.make_bag_mesh(bag, size=15)
+    mesh = api.add_bag_mesh(bag, size=15)
     doc.recompute()
     with pytest.raises(api.AirbagFoldError, match="pressure must be greater than 0 MPa, got 0"):
         api.inflated_volume(mesh, pressure=0)

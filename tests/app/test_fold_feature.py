@@ -18,7 +18,7 @@ from persistence import assert_reopens_identical
 
 @pytest.fixture
 def folded(doc):
-    mesh = api.make_bag_mesh(api.make_bag(api.disc_outline(400, doc=doc)), size=12)
+    mesh = api.add_bag_mesh(api.add_bag(api.disc_outline(400, doc=doc)), size=12)
     f1 = api.add_fold(mesh, (100, 0), (0, 1), width=4, side="right", sense="clockwise")
     f2 = api.add_fold(f1, (0, 90), (1, 0), width=4, side="left", sense="anticlockwise")
     doc.recompute()
@@ -60,15 +60,16 @@ def test_failing_fold_shows_the_reason_and_keeps_upstream(doc, folded, freecad):
 def test_add_fold_refuses_bad_arguments(doc, folded):
     mesh, f1, _ = folded
     count = len(doc.Objects)
-    with pytest.raises(AirbagFoldError, match="side must be 'left' or 'right', got 'up'"):
+    with pytest.raises(AirbagFoldError, match="side must be one of left, right, got 'up'"):
         api.add_fold(f1, (0, 0), (0, 1), side="up")
-    with pytest.raises(AirbagFoldError, match="direction must not be"):
+    with pytest.raises(AirbagFoldError,
+                       match=r"direction must be two numbers, not both 0, got \(0, 0\)"):
         api.add_fold(f1, (0, 0), (0, 0))
     with pytest.raises(AirbagFoldError, match="width must be greater than 0 mm"):
         api.add_fold(f1, (0, 0), (0, 1), width=-2)
     with pytest.raises(AirbagFoldError, match="base must be a BagMesh or a Fold"):
         api.add_fold(doc.getObject("Bag"), (0, 0), (0, 1))
-    with pytest.raises(AirbagFoldError, match="relax must be True or False, got 'no'"):
+    with pytest.raises(AirbagFoldError, match="relax must be true or false, got 'no'"):
         api.add_fold(f1, (0, 0), (0, 1), relax="no")
     assert len(doc.Objects) == count
 

@@ -19,7 +19,7 @@ FIXTURE = os.path.join(REPO, "tests", "data", "fold_chain_v0_1.FCStd")
 @pytest.fixture
 def chain(doc, freecad):
     import Part
-    mesh = api.make_bag_mesh(api.make_bag(api.disc_outline(300, doc=doc)), size=15)
+    mesh = api.add_bag_mesh(api.add_bag(api.disc_outline(300, doc=doc)), size=15)
     lines = doc.addObject("Sketcher::SketchObject", "FoldLines")
     lines.addGeometry(Part.LineSegment(freecad.Vector(60, -200, 0), freecad.Vector(60, 200, 0)))
     lines.addGeometry(Part.Circle(freecad.Vector(0, 0, 0), freecad.Vector(0, 0, 1), 30))

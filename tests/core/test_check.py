@@ -114,7 +114,8 @@ def test_offending_elements_are_the_intersecting_ones():
 
 @pytest.mark.parametrize("kwargs, message", [
     ({"E": 0.0}, "E must be greater than 0"), ({"rho": -1.0}, "rho must be greater"),
-    ({"nu": 0.5}, "nu"), ({"clearance_separation": -1.0}, "clearance separation")])
+    ({"nu": 0.5}, "nu must be from 0 to below 0.5, got 0.5"),
+    ({"clearance_separation": -1.0}, "clearance_separation must be 0 mm or more")])
 def test_bad_fabric_values_are_refused(folded, kwargs, message):
     with pytest.raises(AirbagFoldError, match=message):
         check_mesh(folded, CheckSpec(**kwargs))

@@ -13,7 +13,7 @@ def coarse_disc(freecad):
     from freecad.airbagfold import api
     doc = freecad.newDocument("InflationDisc")
     try:
-        mesh = api.make_bag_mesh(api.make_bag(api.disc_outline(640, doc=doc)), size=40)
+        mesh = api.add_bag_mesh(api.add_bag(api.disc_outline(640, doc=doc)), size=40)
         doc.recompute()
         return api.layered_mesh(mesh)
     finally:

@@ -33,20 +33,21 @@ def with_change(path, value):
 
 @pytest.mark.parametrize("path, value, message", [
     (("colour",), "red", "plan: unknown key 'colour'"),
-    (("bag", "gap"), -0.4, r"plan.bag.gap: must be greater than 0, got -0.4"),
-    (("bag", "gap"), "0.4", r'plan.bag.gap: expected a number, got "0.4"'),
-    (("bag", "gap"), True, "plan.bag.gap: expected a number, got true"),
-    (("mesh", "size"), 0, "plan.mesh.size: must be greater than 0, got 0"),
-    (("mesh", "elements"), "hex", "plan.mesh.elements: 'hex' is not one of quad, tria"),
+    (("bag", "gap"), -0.4, r"plan.bag.gap: must be greater than 0 mm, got -0.4"),
+    (("bag", "gap"), "0.4", r'plan.bag.gap: must be a number, got "0.4"'),
+    (("bag", "gap"), True, "plan.bag.gap: must be a number, got true"),
+    (("mesh", "size"), 0, "plan.mesh.size: must be greater than 0 mm, got 0"),
+    (("mesh", "elements"), "hex", 'plan.mesh.elements: must be one of quad, tria, got "hex"'),
     (("mesh",), KeyError, "plan: missing key 'mesh'"),
     (("bag", "outline"), {"disc": {"diameter": 640}, "rectangle": {}}, "plan.bag.outline"),
     (("bag", "outline"), {"ellipse": {"a": 1}}, "unknown outline kind 'ellipse'"),
     (("bag", "outline"), {"disc": {"radius": 3}}, "plan.bag.outline.disc: unknown key 'radius'"),
     (("bag", "outline"), {"polygon": {"points": [[0, 0], [1, 0]]}}, "at least 3"),
     (("bag", "outline"), {"polygon": {"points": [[0, 0], [1, 0], [1]]}},
-     r"plan.bag.outline.polygon.points\[2\]: expected \[x, y\]"),
+     r"plan.bag.outline.polygon.points\[2\]: must be two finite numbers, got \[1\]"),
     (("bag", "outline"), {"sketch": {"file": "nowhere.FCStd"}}, "file 'nowhere.FCStd' not found"),
-    (("export",), ["k", "pdf"], r"plan.export\[1\]: 'pdf' is not one of k"),
+    (("export",), ["k", "pdf"],
+     r'plan.export\[1\]: must be one of k, pc, rad, inp, bdf, vtu, got "pdf"'),
     (("export_options",), {"node_ofset": 5}, r"plan.export_options: unknown export option "
      r"'node_ofset'"),
     (("export_options",), {"node_offset": -1}, r"plan.export_options: node_offset must be a "
@@ -55,13 +56,15 @@ def with_change(path, value):
     (("export_options",), [1], r"plan.export_options: expected an object"),
     (("name",), "../evil", "must be a file name"),
     (("folds",), [{"point": [0, 0], "direction": [0, 0], "width": 4, "side": "left",
-                   "sense": "clockwise"}], r"plan.folds\[0\].direction: must not be \[0, 0\]"),
+                   "sense": "clockwise"}],
+     r"plan.folds\[0\].direction: must be two numbers, not both 0, got \[0, 0\]"),
     (("folds",), [{"point": [0, 0], "direction": [0, 1], "width": 4, "side": "up",
-                   "sense": "clockwise"}], r"plan.folds\[0\].side: 'up' is not one of"),
+                   "sense": "clockwise"}],
+     r'plan.folds\[0\].side: must be one of left, right, got "up"'),
     (("folds",), [{"point": [0, 0], "direction": [0, 1], "width": 4, "side": "left",
                    "sense": "clockwise", "relax": "yes"}],
-     r'plan.folds\[0\].relax: expected true or false, got "yes"'),
-    (("coarsen",), {"remesh": 1}, "plan.coarsen.remesh: expected true or false, got 1"),
+     r'plan.folds\[0\].relax: must be true or false, got "yes"'),
+    (("coarsen",), {"remesh": 1}, "plan.coarsen.remesh: must be true or false, got 1"),
 ])
 def test_bad_plans_name_the_offending_value(path, value, message):
     with pytest.raises(PlanError, match=message):

@@ -22,7 +22,7 @@ from freecad.airbagfold import api  # noqa: E402
 
 def main(out):
     doc = FreeCAD.newDocument("fold_chain_v0_1")
-    mesh = api.make_bag_mesh(api.make_bag(api.disc_outline(300, doc=doc)), size=15)
+    mesh = api.add_bag_mesh(api.add_bag(api.disc_outline(300, doc=doc)), size=15)
     f1 = api.add_fold(mesh, (60, 0), (0, 1), width=4, side="right", sense="clockwise")
     f2 = api.add_fold(f1, (0, 50), (1, 0), width=4, side="left", sense="anticlockwise")
     api.add_fold(f2, (900, 0), (0, 1), width=4)

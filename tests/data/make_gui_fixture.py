@@ -20,9 +20,9 @@ def main():
     from freecad.airbagfold import api
     try:
         doc = FreeCAD.newDocument("gui_chain_v0_1")
-        mesh = api.make_bag_mesh(api.make_bag(api.disc_outline(200, doc=doc)), size=20)
+        mesh = api.add_bag_mesh(api.add_bag(api.disc_outline(200, doc=doc)), size=20)
         fold = api.add_fold(mesh, (40, 0), (0, 1), width=4, side="right", sense="clockwise")
-        api.make_check(api.add_coarsen(fold))
+        api.add_check(api.add_coarsen(fold))
         doc.recompute()
         doc.saveAs(OUT)
         FreeCAD.closeDocument(doc.Name)

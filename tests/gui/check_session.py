@@ -41,7 +41,7 @@ def run():
     listed = FreeCADGui.listCommands()
     check("commands_registered", "AirbagFold_Coarsen" in listed and "AirbagFold_Check" in listed)
     doc = FreeCAD.newDocument("CheckSession")
-    mesh = api.make_bag_mesh(api.make_bag(api.disc_outline(300, doc=doc)), size=10)
+    mesh = api.add_bag_mesh(api.add_bag(api.disc_outline(300, doc=doc)), size=10)
     fold = api.add_fold(mesh, (60, 0), (0, 1), width=4, side="right", sense="clockwise")
     doc.recompute()
     select(fold)

@@ -71,7 +71,7 @@ def run():
     check("command_text", info["menuText"] == "Export for solver", info["menuText"])
 
     doc = FreeCAD.newDocument("ExportSession")
-    mesh = api.make_bag_mesh(api.make_bag(api.disc_outline(240, doc=doc)), size=20)
+    mesh = api.add_bag_mesh(api.add_bag(api.disc_outline(240, doc=doc)), size=20)
     fold = api.add_fold(mesh, (50, 0), (0, 1), width=4, side="right", sense="clockwise")
     doc.recompute()
     bag = doc.getObject("Bag")

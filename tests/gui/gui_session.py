@@ -90,7 +90,7 @@ def run():
         return
     mesh = meshes[0]
     try:
-        api.check(mesh)
+        api.require_valid(mesh)
         report = api.report(mesh)
         check("mesh_valid", True, f"{report['nodes']} nodes, {report['elements']} elements")
         check("mesh_closed", report["closed"], report.get("boundary_edges"))
@@ -119,7 +119,7 @@ def run():
     from freecad.airbagfold.gui import commands
     count, objects = doc.UndoCount, len(doc.Objects)
     check("failed_command_rolled_back",
-          commands.BagFromSketch().run(doc, ["api.make_bag(None)"]) is None
+          commands.BagFromSketch().run(doc, ["api.add_bag(None)"]) is None
           and doc.UndoCount == count and len(doc.Objects) == objects
           and not doc.HasPendingTransaction, (doc.UndoCount, count))
 

@@ -4,19 +4,16 @@ Parsing and validation only (pure Python); plan_runner.py builds the document.  
 keys, wrong types and bad values are errors that name the offending key and value.
 """
 import json
-import numbers
 import os
 import re
 
 from ..core.errors import AirbagFoldError
-from ..core.limits import DEFAULT_ELEMENT_LIMIT
+from ..core.parameters import BAG, COARSEN, FOLD, MESH, OUTLINE, OneOf, Parameter
 from ..io.options import ExportOptions
 
-DEFAULT_GAP = 0.4            # mm
-DEFAULT_ELEMENTS = "quad"
-EXPORT_FORMATS = ("k", "pc", "rad", "inp", "bdf", "vtu")   # io.formats.FORMATS names
-ELEMENT_TYPES = ("quad", "tria")
 OUTLINE_KINDS = ("disc", "rectangle", "polygon", "sketch")
+EXPORT_FORMAT = Parameter("export", "k", "", OneOf(("k", "pc", "rad", "inp", "bdf", "vtu")),
+                          "A solver format (io.formats.FORMATS names)")
 
 
 class PlanError(AirbagFoldError):
@@ -36,35 +33,29 @@ def _keys(value, where, required=(), optional=()):
     return value
 
 
-def _number(value, where, positive=False):
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise PlanError(f"{where}: expected a number, got {json.dumps(value)}")
-    value = float(value)
-    if value != value or value in (float("inf"), float("-inf")):
-        raise PlanError(f"{where}: expected a finite number, got {value}")
-    if positive and value <= 0:
-        raise PlanError(f"{where}: must be greater than 0, got {value:g}")
-    return value
+def _checked(parameter, value, where):
+    """The value by the parameter's rule (core/parameters.py), or a PlanError naming the key
+    and the value as JSON."""
+    return parameter.check(value, where, show=json.dumps, error=PlanError)
 
 
-def _whole(value, where):
-    if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-        raise PlanError(f"{where}: expected a whole number >= 0, got {json.dumps(value)}")
-    return value
+def _parameters(value, where, group, names, defaults=False):
+    """{name: checked value} of the group's parameters `names` in `value` (an object of the
+    plan at `where`); with `defaults`, a missing one gets its default, else it is left out
+    (the API's default applies)."""
+    found = {}
+    for name in names:
+        if name in value:
+            found[name] = _checked(group[name], value[name], f"{where}.{name}")
+        elif defaults:
+            found[name] = group[name].default
+    return found
 
 
-def _string(value, where, choices=None):
+def _string(value, where):
     if not isinstance(value, str) or not value:
         raise PlanError(f"{where}: expected a non-empty string, got {json.dumps(value)}")
-    if choices and value not in choices:
-        raise PlanError(f"{where}: {value!r} is not one of {', '.join(choices)}")
     return value
-
-
-def _point(value, where):
-    if not isinstance(value, list) or len(value) != 2:
-        raise PlanError(f"{where}: expected [x, y], got {json.dumps(value)}")
-    return [_number(v, f"{where}[{i}]") for i, v in enumerate(value)]
 
 
 def _outline(value, where, base_dir):
@@ -75,17 +66,16 @@ def _outline(value, where, base_dir):
     here = f"{where}.{kind}"
     if kind == "disc":
         _keys(spec, here, required=("diameter",))
-        return {"disc": {"diameter": _number(spec["diameter"], here + ".diameter", True)}}
+        return {"disc": _parameters(spec, here, OUTLINE, ("diameter",))}
     if kind == "rectangle":
         _keys(spec, here, required=("width", "height"))
-        return {"rectangle": {"width": _number(spec["width"], here + ".width", True),
-                              "height": _number(spec["height"], here + ".height", True)}}
+        return {"rectangle": _parameters(spec, here, OUTLINE, ("width", "height"))}
     if kind == "polygon":
         _keys(spec, here, required=("points",))
         pts = spec["points"]
         if not isinstance(pts, list) or len(pts) < 3:
             raise PlanError(f"{here}.points: expected a list of at least 3 [x, y] points")
-        return {"polygon": {"points": [_point(p, f"{here}.points[{i}]")
+        return {"polygon": {"points": [_checked(OUTLINE["point"], p, f"{here}.points[{i}]")
                                        for i, p in enumerate(pts)]}}
     if kind == "sketch":
         _keys(spec, here, required=("file",), optional=("name",))
@@ -99,53 +89,20 @@ def _outline(value, where, base_dir):
                     f"(allowed: {', '.join(OUTLINE_KINDS)})")
 
 
+FOLD_KEYS = ("point", "direction", "width", "side", "sense")
+FOLD_OPTIONS = ("bend_resolution", "clearance", "relax")
+
+
 def _fold(value, where):
-    _keys(value, where, required=("point", "direction", "width", "side", "sense"),
-          optional=("bend_resolution", "clearance", "relax"))
-    fold = {"point": _point(value["point"], where + ".point"),
-            "direction": _point(value["direction"], where + ".direction"),
-            "width": _number(value["width"], where + ".width", True),
-            "side": _string(value["side"], where + ".side", ("left", "right")),
-            "sense": _string(value["sense"], where + ".sense", ("clockwise", "anticlockwise"))}
-    if fold["direction"][0] == 0 and fold["direction"][1] == 0:
-        raise PlanError(f"{where}.direction: must not be [0, 0]")
-    if "bend_resolution" in value:
-        res = value["bend_resolution"]
-        if isinstance(res, bool) or not isinstance(res, int) or res < 1:
-            raise PlanError(f"{where}.bend_resolution: expected a whole number >= 1, "
-                            f"got {json.dumps(res)}")
-        fold["bend_resolution"] = res
-    if "clearance" in value:
-        fold["clearance"] = _number(value["clearance"], where + ".clearance", True)
-    if "relax" in value:
-        if not isinstance(value["relax"], bool):
-            raise PlanError(f"{where}.relax: expected true or false, "
-                            f"got {json.dumps(value['relax'])}")
-        fold["relax"] = value["relax"]
-    return fold
+    _keys(value, where, required=FOLD_KEYS, optional=FOLD_OPTIONS)
+    return _parameters(value, where, FOLD, FOLD_KEYS + FOLD_OPTIONS)
 
 
 def _coarsen(value, where):
-    """The Coarsen step after the last fold (an object: every key optional; defaults: the
-    mesh size, 4 rows per bend, 0.05 mm, re-mesh of the refined facets on)."""
-    _keys(value, where, optional=("target_size", "bend_rows", "tolerance", "remesh"))
-    out = {}
-    if "target_size" in value:
-        out["target_size"] = _number(value["target_size"], where + ".target_size", True)
-    if "bend_rows" in value:
-        rows = value["bend_rows"]
-        if isinstance(rows, bool) or not isinstance(rows, int) or not 1 <= rows <= 64:
-            raise PlanError(f"{where}.bend_rows: expected a whole number from 1 to 64, "
-                            f"got {json.dumps(rows)}")
-        out["bend_rows"] = rows
-    if "tolerance" in value:
-        out["tolerance"] = _number(value["tolerance"], where + ".tolerance", True)
-    if "remesh" in value:
-        if not isinstance(value["remesh"], bool):
-            raise PlanError(f"{where}.remesh: expected true or false, got "
-                            f"{json.dumps(value['remesh'])}")
-        out["remesh"] = value["remesh"]
-    return out
+    """The Coarsen step after the last fold (an object: every key optional, the API's
+    defaults apply)."""
+    _keys(value, where, optional=tuple(COARSEN))
+    return _parameters(value, where, COARSEN, tuple(COARSEN))
 
 
 def parse_plan(data, base_dir="."):
@@ -165,12 +122,9 @@ def parse_plan(data, base_dir="."):
         "bag": {"outline": _outline(bag["outline"], "plan.bag.outline", base_dir),
                 "bottom_outline": (_outline(bag["bottom_outline"], "plan.bag.bottom_outline",
                                             base_dir) if "bottom_outline" in bag else None),
-                "gap": _number(bag.get("gap", DEFAULT_GAP), "plan.bag.gap", True)},
-        "mesh": {"size": _number(mesh["size"], "plan.mesh.size", True),
-                 "elements": _string(mesh.get("elements", DEFAULT_ELEMENTS),
-                                     "plan.mesh.elements", ELEMENT_TYPES),
-                 "max_elements": _whole(mesh.get("max_elements", DEFAULT_ELEMENT_LIMIT),
-                                        "plan.mesh.max_elements")},
+                **_parameters(bag, "plan.bag", BAG, ("gap",), defaults=True)},
+        "mesh": _parameters(mesh, "plan.mesh", MESH, ("size", "elements", "max_elements"),
+                            defaults=True),
     }
     folds = data.get("folds", [])
     if not isinstance(folds, list):
@@ -181,10 +135,10 @@ def parse_plan(data, base_dir="."):
     coarsen = data.get("coarsen", bool(plan["folds"]))
     plan["coarsen"] = (None if coarsen is False else {} if coarsen is True
                        else _coarsen(coarsen, "plan.coarsen"))
-    exports = data.get("export", ["k"])
+    exports = data.get("export", [EXPORT_FORMAT.default])
     if not isinstance(exports, list):
         raise PlanError(f"plan.export: expected a list, got {json.dumps(exports)}")
-    plan["export"] = [_string(e, f"plan.export[{i}]", EXPORT_FORMATS)
+    plan["export"] = [_checked(EXPORT_FORMAT, e, f"plan.export[{i}]")
                       for i, e in enumerate(exports)]
     plan["export_options"] = _export_options(data.get("export_options", {}),
                                              "plan.export_options")

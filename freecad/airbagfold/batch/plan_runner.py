@@ -50,15 +50,10 @@ def build_document(plan, doc, progress=_console_progress):
     top = _outline(bag_spec["outline"], doc, "Outline")
     bottom = (_outline(bag_spec["bottom_outline"], doc, "BottomOutline")
               if bag_spec["bottom_outline"] else None)
-    bag = api.make_bag(top, bottom, gap=bag_spec["gap"])
-    mesh = api.make_bag_mesh(bag, size=plan["mesh"]["size"], elements=plan["mesh"]["elements"],
-                             max_elements=plan["mesh"]["max_elements"])
-    steps = [mesh]
+    bag = api.add_bag(top, bottom, gap=bag_spec["gap"])
+    steps = [api.add_bag_mesh(bag, **plan["mesh"])]
     for i, fold in enumerate(plan["folds"]):
-        options = {k: fold[k] for k in ("bend_resolution", "clearance", "relax") if k in fold}
-        steps.append(api.add_fold(steps[-1], fold["point"], fold["direction"], width=fold["width"],
-                            side=fold["side"], sense=fold["sense"], name=f"Fold{i + 1:03d}",
-                            **options))
+        steps.append(api.add_fold(steps[-1], name=f"Fold{i + 1:03d}", **fold))
     if plan.get("coarsen") is not None:
         steps.append(api.add_coarsen(steps[-1], name="Coarsen", **plan["coarsen"]))
     progress(f"meshing the bag (Gmsh, element size {plan['mesh']['size']:g} mm)"

@@ -15,6 +15,7 @@ from .fidelity import fidelity_figures, signed_edge_strain
 from .geometry import element_areas, element_side_lengths
 from .intersect import min_clearance, self_intersections
 from .layered_mesh import KIND_NAMES
+from .parameters import CHECK
 from .quality import (FABRIC_E, FABRIC_NU, FABRIC_RHO, aspect_ratio, characteristic_length,
                       scaled_jacobian, warpage_deg, wave_speed)
 from .report import edge_strain, layer_count
@@ -36,15 +37,8 @@ class CheckSpec:
     min_length: float = 0.0            # mm; 0: MIN_LENGTH_FRACTION of the median
 
     def validate(self):
-        for name in ("E", "rho"):
-            value = getattr(self, name)
-            if not np.isfinite(value) or value <= 0:
-                raise AirbagFoldError(f"{name} must be greater than 0, got {value}")
-        if not 0 <= self.nu < 0.5:
-            raise AirbagFoldError(f"nu (Poisson's ratio) must be in [0, 0.5), got {self.nu}")
-        if not np.isfinite(self.clearance_separation) or self.clearance_separation < 0:
-            raise AirbagFoldError(f"clearance separation must be 0 or more mm, got "
-                                  f"{self.clearance_separation}")
+        for name in ("E", "rho", "nu", "clearance_separation"):
+            CHECK[name].check(getattr(self, name))
         if not np.isfinite(self.min_length) or self.min_length < 0:
             raise AirbagFoldError(f"least characteristic length must be 0 or more mm, got "
                                   f"{self.min_length}")

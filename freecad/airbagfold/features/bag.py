@@ -3,9 +3,8 @@
 from ..adapters import bag_shape
 from ..core.errors import AirbagFoldError
 from ..core.limits import check_gap
-from .base import FeatureProxy, add_property
-
-DEFAULT_GAP = 0.4  # mm
+from ..core.parameters import BAG
+from .base import FeatureProxy, add_parameter_property, add_property, property_value
 
 
 class Bag(FeatureProxy):
@@ -17,17 +16,14 @@ class Bag(FeatureProxy):
                      "both panels when BottomOutline is empty")
         add_property(obj, "App::PropertyLink", "BottomOutline", "Bag",
                      "Optional closed sketch: the bottom panel's outline when it differs")
-        add_property(obj, "App::PropertyLength", "Gap", "Bag",
-                     "Distance between the bottom panel (z = 0) and the top panel", DEFAULT_GAP)
+        add_parameter_property(obj, "App::PropertyLength", BAG["gap"], "Bag")
         add_property(obj, "App::PropertyArea", "FabricArea", "Result",
                      "Area of both panels and the rim strip", read_only=True)
 
     def execute(self, obj):
         if obj.Outline is None:
             raise AirbagFoldError(f"{obj.Label}: no Outline sketch is set")
-        gap = float(obj.Gap.Value)
-        if not gap > 0:
-            raise AirbagFoldError(f"{obj.Label}: Gap must be greater than 0 mm, got {gap:g} mm")
+        gap = property_value(obj, BAG["gap"])
         top = bag_shape.outline_wire(obj.Outline)
         bottom = bag_shape.outline_wire(obj.BottomOutline) if obj.BottomOutline else top
         try:

@@ -8,12 +8,12 @@ from .. import gmsh_mesher
 from ..core.bag_assembly import assemble_bag
 from ..core.errors import AirbagFoldError
 from ..core.geometry import element_areas
-from ..core.limits import DEFAULT_ELEMENT_LIMIT, estimated_elements
+from ..core.limits import estimated_elements
+from ..core.parameters import MESH
 from ..adapters.femmesh_convert import femmesh_faces, to_femmesh
-from .base import FeatureProxy, LayeredMeshStore, add_property
+from .base import (FeatureProxy, LayeredMeshStore, add_parameter_property, add_property,
+                   property_value)
 
-DEFAULT_SIZE = 10.0  # mm
-ELEMENT_TYPES = ["quad", "tria"]
 # FEM Gmsh properties this proxy sets itself: hidden so that nobody edits them in vain.
 DRIVEN_GMSH_PROPERTIES = ("CharacteristicLengthMax", "CharacteristicLengthMin",
                           "ElementDimension", "ElementOrder", "RecombineAll")
@@ -23,16 +23,11 @@ class BagMesh(FeatureProxy):
     Type = "AirbagFold::BagMesh"
 
     def add_properties(self, obj):
-        add_property(obj, "App::PropertyLength", "ElementSize", "Airbag Fold",
-                     "Target element size of the panels", DEFAULT_SIZE)
-        if add_property(obj, "App::PropertyEnumeration", "ElementType", "Airbag Fold",
-                        "quad: quad-dominant shells; tria: triangles only"):
-            obj.ElementType = ELEMENT_TYPES
-            obj.ElementType = "quad"
+        add_parameter_property(obj, "App::PropertyLength", MESH["size"], "Airbag Fold")
+        add_parameter_property(obj, "App::PropertyEnumeration", MESH["elements"], "Airbag Fold")
         LayeredMeshStore.add_property(obj)
-        add_property(obj, "App::PropertyInteger", "ElementLimit", "Airbag Fold",
-                     "Largest element count to mesh (the count is estimated from the bag's "
-                     "area before Gmsh runs); 0: no limit", DEFAULT_ELEMENT_LIMIT)
+        add_parameter_property(obj, "App::PropertyInteger", MESH["max_elements"],
+                               "Airbag Fold")
         add_property(obj, "App::PropertyInteger", "NodeCount", "Result", "Nodes",
                      read_only=True)
         add_property(obj, "App::PropertyInteger", "ElementCount", "Result", "Shell elements",
@@ -52,21 +47,19 @@ class BagMesh(FeatureProxy):
             raise AirbagFoldError(f"{obj.Label}: no Bag is linked")
         if bag.Shape.isNull():
             raise AirbagFoldError(f"{obj.Label}: the Bag '{bag.Label}' has no shape")
-        size = float(obj.ElementSize.Value)
+        size = property_value(obj, MESH["size"])
+        limit = property_value(obj, MESH["max_elements"])
         box = bag.Shape.BoundBox
         extent = min(box.XLength, box.YLength)
-        if not size > 0:
-            raise AirbagFoldError(f"{obj.Label}: ElementSize must be greater than 0 mm, "
-                                  f"got {size:g} mm")
         if size > extent:
             raise AirbagFoldError(f"{obj.Label}: ElementSize {size:g} mm is larger than the "
                                   f"bag ({extent:g} mm across)")
         estimate = estimated_elements(bag.Shape.Area, bag.Outline.Shape.Length, size,
                                       obj.ElementType)
-        if obj.ElementLimit and estimate > obj.ElementLimit:
+        if limit and estimate > limit:
             raise AirbagFoldError(
                 f"{obj.Label}: ElementSize {size:g} mm gives about {estimate:,.0f} elements, "
-                f"above the limit of {obj.ElementLimit:,} (raise ElementLimit, or the plan's "
+                f"above the limit of {limit:,} (raise ElementLimit, or the plan's "
                 "mesh.max_elements, to mesh it anyway)")
         gap = float(bag.Gap.Value)
         quads = obj.ElementType == "quad"

@@ -60,6 +60,31 @@ def add_property(obj, type_id, name, group, doc, default=None, read_only=False, 
     return True
 
 
+def add_parameter_property(obj, type_id, parameter, group):
+    """Add the property that holds a core.parameters Parameter, with its description and
+    default (an enumeration gets the parameter's choices, an integer constraint its range);
+    returns True when it was added."""
+    if not add_property(obj, type_id, parameter.feature_property, group,
+                        parameter.description):
+        return False
+    if type_id == "App::PropertyEnumeration":
+        setattr(obj, parameter.feature_property, list(parameter.rule.choices))
+    if type_id == "App::PropertyIntegerConstraint":
+        setattr(obj, parameter.feature_property,
+                (parameter.default, parameter.rule.low, parameter.rule.high, 1))
+    else:
+        setattr(obj, parameter.feature_property, parameter.default)
+    return True
+
+
+def property_value(obj, parameter):
+    """The value of the property that holds `parameter`, by the parameter's rule: a bad value
+    set in the property editor is refused naming the object and the property."""
+    value = getattr(obj, parameter.feature_property)
+    return parameter.check(getattr(value, "Value", value),     # a Quantity's number in mm
+                           f"{obj.Label}.{parameter.feature_property}")
+
+
 class LayeredMeshStore:
     """Keeps a feature's layered mesh in an App::PropertyFileIncluded (an .npz inside the
     FCStd), with an in-memory cache keyed by the stored file."""

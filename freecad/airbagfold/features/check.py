@@ -13,9 +13,10 @@ import numpy as np
 
 from ..core.check import CheckSpec, check_mesh
 from ..core.errors import AirbagFoldError
-from ..core.quality import FABRIC_E, FABRIC_NU, FABRIC_RHO
+from ..core.parameters import CHECK
 from ..core.quality_limits import ResultLimits, flat_time_step, solver_readiness
-from .base import FeatureProxy, LayeredMeshStore, add_property, base_mesh, upstream_bag_mesh
+from .base import (FeatureProxy, LayeredMeshStore, add_parameter_property, add_property,
+                   base_mesh, property_value, upstream_bag_mesh)
 
 # (property, type, documentation, figure getter)
 RESULTS = (
@@ -85,6 +86,12 @@ RESULTS = (
 )
 
 
+# the check parameters: (property type, property group)
+PROPERTIES = {"E": ("App::PropertyFloat", "Fabric"), "rho": ("App::PropertyFloat", "Fabric"),
+              "nu": ("App::PropertyFloat", "Fabric"),
+              "clearance_separation": ("App::PropertyLength", "Check")}
+
+
 def _ready(figures, key):
     ready = figures.get("solver_readiness")
     return None if ready is None else ready[key]
@@ -96,15 +103,8 @@ class Check(FeatureProxy):
     def add_properties(self, obj):
         add_property(obj, "App::PropertyLink", "Base", "Check",
                      "The mesh to check: a BagMesh, Fold or Coarsen")
-        add_property(obj, "App::PropertyFloat", "YoungsModulus", "Fabric",
-                     "Young's modulus E of the fabric (MPa)", FABRIC_E)
-        add_property(obj, "App::PropertyFloat", "Density", "Fabric",
-                     "Density rho of the fabric (t/mm^3)", FABRIC_RHO)
-        add_property(obj, "App::PropertyFloat", "PoissonRatio", "Fabric",
-                     "Poisson's ratio nu of the fabric", FABRIC_NU)
-        add_property(obj, "App::PropertyLength", "ClearanceSeparation", "Check",
-                     "Nodes count for the clearance when their reference positions are "
-                     "farther apart than this (mm); 0: three element sizes", 0.0)
+        for name, (type_id, group) in PROPERTIES.items():
+            add_parameter_property(obj, type_id, CHECK[name], group)
         for name, kind, doc, _ in RESULTS:
             add_property(obj, kind, name, "Result", doc, read_only=True)
         add_property(obj, "App::PropertyVector", "Extent", "Result",
@@ -116,21 +116,19 @@ class Check(FeatureProxy):
                      "elements", read_only=True, hidden=True)
 
     def spec(self, obj):
-        return CheckSpec(E=float(obj.YoungsModulus), rho=float(obj.Density),
-                         nu=float(obj.PoissonRatio),
-                         clearance_separation=float(obj.ClearanceSeparation.Value))
+        return CheckSpec(**{name: property_value(obj, CHECK[name]) for name in PROPERTIES})
 
     def execute(self, obj):
         mesh = base_mesh(obj)
+        spec = self.spec(obj)
         started = time.perf_counter()
         try:
-            figures, _, offending = check_mesh(mesh, self.spec(obj))
+            figures, _, offending = check_mesh(mesh, spec)
         except AirbagFoldError as exc:
             raise AirbagFoldError(f"{obj.Label}: {exc}") from None
         bag_mesh = upstream_bag_mesh(obj.Base)
         if bag_mesh is not None:
-            limits = ResultLimits(E=float(obj.YoungsModulus), rho=float(obj.Density),
-                                  nu=float(obj.PoissonRatio))
+            limits = ResultLimits(E=spec.E, rho=spec.rho, nu=spec.nu)
             dt_flat = flat_time_step(LayeredMeshStore.load(bag_mesh), limits)
             figures["solver_readiness"] = solver_readiness(mesh, dt_flat, limits)
             added = figures["solver_readiness"]["added_mass_percent"]

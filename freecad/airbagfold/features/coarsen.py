@@ -8,13 +8,18 @@ state with the reason; its Base is untouched.
 import time
 
 from .. import gmsh_mesher
-from ..core.coarsen import DEFAULT_BEND_ROWS, DEFAULT_TOLERANCE, CoarsenSpec, coarsen
+from ..core.coarsen import CoarsenSpec, coarsen
 from ..core.errors import AirbagFoldError
 from ..core.layered_mesh import KIND_RIM
+from ..core.parameters import COARSEN
 from ..core.quality import characteristic_length
 from ..meshing.script_mesher import script_mesher
-from .base import (FeatureProxy, LayeredMeshStore, add_property, base_mesh, stage_messages,
-                   store_mesh_result)
+from .base import (FeatureProxy, LayeredMeshStore, add_parameter_property, add_property,
+                   base_mesh, property_value, stage_messages, store_mesh_result)
+
+PROPERTY_TYPES = {"target_size": "App::PropertyLength",
+                  "bend_rows": "App::PropertyIntegerConstraint",
+                  "tolerance": "App::PropertyLength", "remesh": "App::PropertyBool"}
 
 
 def upstream_element_size(obj):
@@ -34,18 +39,8 @@ class Coarsen(FeatureProxy):
     def add_properties(self, obj):
         add_property(obj, "App::PropertyLink", "Base", "Coarsen",
                      "The mesh to coarsen: a Fold (usually the last)")
-        add_property(obj, "App::PropertyLength", "TargetSize", "Coarsen",
-                     "Target element size (mm); 0 takes the BagMesh's element size", 0.0)
-        if add_property(obj, "App::PropertyIntegerConstraint", "BendRows", "Coarsen",
-                        "Least element rows per half turn of a bend: elements meeting at a "
-                        "node may turn at most 180 deg / BendRows against each other"):
-            obj.BendRows = (DEFAULT_BEND_ROWS, 1, 64, 1)
-        add_property(obj, "App::PropertyLength", "Tolerance", "Coarsen",
-                     "Geometric tolerance: how far the coarse surface may lie from the input "
-                     "(mm)", DEFAULT_TOLERANCE)
-        add_property(obj, "App::PropertyBool", "Remesh", "Coarsen",
-                     "First mesh the refined planar facets anew through Gmsh (same surface, "
-                     "target-size elements, bend rows as rows of quads)", True)
+        for name, type_id in PROPERTY_TYPES.items():
+            add_parameter_property(obj, type_id, COARSEN[name], "Coarsen")
         LayeredMeshStore.add_property(obj)
         for name, kind, doc in (
                 ("AreaChange", "App::PropertyFloat", "Fabric area change against the "
@@ -65,20 +60,20 @@ class Coarsen(FeatureProxy):
         return obj.Base
 
     def spec(self, obj):
-        size = float(obj.TargetSize.Value)
-        if size == 0:
-            size = upstream_element_size(obj.Base)
-            if size is None:
+        values = {name: property_value(obj, COARSEN[name]) for name in PROPERTY_TYPES}
+        if values["target_size"] == 0:
+            values["target_size"] = upstream_element_size(obj.Base)
+            if values["target_size"] is None:
                 raise AirbagFoldError(f"{obj.Label}: TargetSize is 0 and no BagMesh upstream "
                                       "gives an element size; set TargetSize")
-        return CoarsenSpec(target_size=size, bend_rows=int(obj.BendRows),
-                           tolerance=float(obj.Tolerance.Value), remesh=bool(obj.Remesh))
+        return CoarsenSpec(**values)
 
     def execute(self, obj):
         base = base_mesh(obj)
+        spec = self.spec(obj)
         started = time.perf_counter()
         try:
-            mesh, _ = coarsen(base, self.spec(obj),
+            mesh, _ = coarsen(base, spec,
                               mesh_scripts=script_mesher(gmsh_mesher.gmsh_command()),
                               progress=stage_messages(obj.Label))
         except AirbagFoldError as exc:

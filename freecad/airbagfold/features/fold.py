@@ -12,12 +12,17 @@ import time
 import FreeCAD
 
 from ..core.errors import AirbagFoldError
-from ..core.fold import (DEFAULT_BEND_RESOLUTION, DEFAULT_CLEARANCE, SENSES, SIDES, FoldSpec,
-                         fold)
+from ..core.fold import FoldSpec, fold
+from ..core.parameters import FOLD
 from . import fold_line
-from .base import FeatureProxy, LayeredMeshStore, add_property, base_mesh, store_mesh_result
+from .base import (FeatureProxy, LayeredMeshStore, add_parameter_property, add_property,
+                   base_mesh, property_value, store_mesh_result)
 
-DEFAULT_WIDTH = 4.0  # mm
+# the fold parameters held by properties of their own kind (Point and Direction are vectors)
+PROPERTY_TYPES = {"width": "App::PropertyLength", "side": "App::PropertyEnumeration",
+                  "sense": "App::PropertyEnumeration",
+                  "bend_resolution": "App::PropertyIntegerConstraint",
+                  "clearance": "App::PropertyLength", "relax": "App::PropertyBool"}
 
 
 class Fold(FeatureProxy):
@@ -27,37 +32,15 @@ class Fold(FeatureProxy):
         add_property(obj, "App::PropertyLink", "Base", "Fold",
                      "The mesh to fold: a BagMesh or the previous Fold")
         add_property(obj, "App::PropertyVectorDistance", "Point", "Fold",
-                     "A point of the fold line (its Z is ignored)")
+                     FOLD["point"].description)
         add_property(obj, "App::PropertyVector", "Direction", "Fold",
-                     "Direction of the fold line in XY", FreeCAD.Vector(0, 1, 0))
+                     FOLD["direction"].description, FreeCAD.Vector(0, 1, 0))
         # Added in 0.2: documents of 0.1 get it, empty, on restore.
         add_property(obj, "App::PropertyLinkSubGlobal", "LineSource", "Fold",
                      "Geometry the fold line follows (a sketch line, a straight edge, a datum "
                      "line); when set, it gives Point and Direction")
-        add_property(obj, "App::PropertyLength", "Width", "Fold",
-                     "Distance between the two innermost layers that face each other after "
-                     "the fold", DEFAULT_WIDTH)
-        if add_property(obj, "App::PropertyEnumeration", "Side", "Fold",
-                        "The part that moves: left (X-P).N > 0 or right, N = Z x Direction"):
-            obj.Side = list(SIDES)
-            obj.Side = "right"
-        if add_property(obj, "App::PropertyEnumeration", "Sense", "Fold",
-                        "anticlockwise: +180 deg about Direction (right-hand rule); "
-                        "clockwise: -180 deg. left+anticlockwise and right+clockwise fold "
-                        "over the top"):
-            obj.Sense = list(SENSES)
-            obj.Sense = "clockwise"
-        if add_property(obj, "App::PropertyIntegerConstraint", "BendResolution", "Fold",
-                        "Element rows across a half turn of the bend"):
-            obj.BendResolution = (DEFAULT_BEND_RESOLUTION, 1, 64, 1)
-        add_property(obj, "App::PropertyLength", "Clearance", "Fold",
-                     "Least distance kept between layers that do not touch on the fabric",
-                     DEFAULT_CLEARANCE)
-        if add_property(obj, "App::PropertyBool", "Relax", "Fold",
-                        "Relax the strained fabric (transient patches) on its layers by least "
-                        "squares: less strain on coarse meshes, two to three times the fold "
-                        "time on fine ones"):
-            obj.Relax = False
+        for name, type_id in PROPERTY_TYPES.items():
+            add_parameter_property(obj, type_id, FOLD[name], "Fold")
         LayeredMeshStore.add_property(obj)
         add_property(obj, "App::PropertyFloat", "AreaChange", "Result",
                      "Fabric area change against the unfolded bag, percent", read_only=True)
@@ -85,9 +68,7 @@ class Fold(FeatureProxy):
     def spec(self, obj):
         return FoldSpec(point=(obj.Point.x, obj.Point.y),
                         direction=(obj.Direction.x, obj.Direction.y),
-                        width=float(obj.Width.Value), side=obj.Side, sense=obj.Sense,
-                        bend_resolution=int(obj.BendResolution),
-                        clearance=float(obj.Clearance.Value), relax=bool(obj.Relax))
+                        **{name: property_value(obj, FOLD[name]) for name in PROPERTY_TYPES})
 
     def follow_line_source(self, obj):
         """Take Point and Direction from LineSource, if set (no change when they agree)."""
@@ -106,9 +87,10 @@ class Fold(FeatureProxy):
     def execute(self, obj):
         self.follow_line_source(obj)
         base = base_mesh(obj)
+        spec = self.spec(obj)
         started = time.perf_counter()
         try:
-            mesh = fold(base, self.spec(obj))
+            mesh = fold(base, spec)
         except AirbagFoldError as exc:
             raise AirbagFoldError(f"{obj.Label}: {exc}") from None
         obj.FoldSeconds = time.perf_counter() - started

@@ -34,7 +34,7 @@ class BagFromSketch(Command):
         sketches = selection.selected()
         bottom = f", bottom_outline={console_ref(sketches[1])}" if len(sketches) == 2 else ""
         self.run(sketches[0].Document, [
-            f"bag = api.make_bag({console_ref(sketches[0])}{bottom})",
+            f"bag = api.add_bag({console_ref(sketches[0])}{bottom})",
             "Gui.Selection.clearSelection()",
             "Gui.Selection.addSelection(bag)"])
 
@@ -54,7 +54,7 @@ class MeshBag(Command):
         bags = selection.selected()
         lines = ["Gui.Selection.clearSelection()"]
         for bag in bags:
-            lines += [f"mesh = api.make_bag_mesh({console_ref(bag)})",
+            lines += [f"mesh = api.add_bag_mesh({console_ref(bag)})",
                       "Gui.Selection.addSelection(mesh)"]
         self.run(bags[0].Document, lines)
 
@@ -137,7 +137,7 @@ class CheckMesh(_OnOneMesh):
 
     def Activated(self):
         base = selection.selected()[0]
-        new = self.run(base.Document, [f"check = api.make_check({console_ref(base)})"])
+        new = self.run(base.Document, [f"check = api.add_check({console_ref(base)})"])
         checks = [o for o in new or () if isinstance(getattr(o, "Proxy", None), Check)]
         if checks and "Invalid" not in checks[0].State:
             FreeCADGui.ActiveDocument.setEdit(checks[0].Name)

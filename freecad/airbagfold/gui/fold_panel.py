@@ -15,7 +15,7 @@ from pivy import coin
 from PySide import QtCore, QtGui
 
 from .. import icon_path
-from ..core.fold import SENSES, SIDES
+from ..core.parameters import FOLD
 from ..features.base import LayeredMeshStore, covered_objects
 from .command_base import console_ref
 from .display import refresh_icon
@@ -23,6 +23,8 @@ from .fold_line_preview import FoldLinePreview
 from .selection import selected_line
 
 PREVIEW_DELAY_MS = 300  # typing in a field recomputes once the user pauses
+SIDES = FOLD["side"].rule.choices
+SENSES = FOLD["sense"].rule.choices
 
 
 def _quantity_box(unit, minimum, maximum, value, tooltip):
@@ -120,7 +122,8 @@ class FoldTaskPanel:
 
         fold_box = QtGui.QGroupBox("Fold")
         fold_layout = QtGui.QFormLayout(fold_box)
-        self.width = _quantity_box("mm", 0.0, 1e5, 4.0, obj.getDocumentationOfProperty("Width"))
+        self.width = _quantity_box("mm", 0.0, 1e5, FOLD["width"].default,
+                                   obj.getDocumentationOfProperty("Width"))
         self.side = QtGui.QComboBox()
         self.side.addItems(list(SIDES))
         self.side.setToolTip(obj.getDocumentationOfProperty("Side"))
@@ -128,9 +131,10 @@ class FoldTaskPanel:
         self.sense.addItems(list(SENSES))
         self.sense.setToolTip(obj.getDocumentationOfProperty("Sense"))
         self.bend_resolution = QtGui.QSpinBox()
-        self.bend_resolution.setRange(1, 64)
+        self.bend_resolution.setRange(FOLD["bend_resolution"].rule.low,
+                                      FOLD["bend_resolution"].rule.high)
         self.bend_resolution.setToolTip(obj.getDocumentationOfProperty("BendResolution"))
-        self.clearance = _quantity_box("mm", 0.0, 1e4, 0.2,
+        self.clearance = _quantity_box("mm", 0.0, 1e4, FOLD["clearance"].default,
                                        obj.getDocumentationOfProperty("Clearance"))
         fold_layout.addRow("Width", self.width)
         fold_layout.addRow("Moving side", self.side)
