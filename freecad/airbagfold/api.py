@@ -23,7 +23,7 @@ import ObjectsFem
 from .adapters import outline_sketch
 from .core.errors import AirbagFoldError
 from .core.report import mesh_report
-from .core.parameters import BAG, CHECK, COARSEN, FOLD, MESH, OUTLINE, checked
+from .core.parameters import BAG, CHECK, COARSEN, FOLD, INFLATION, MESH, OUTLINE, checked
 from .features.bag import Bag
 from .features.bag_mesh import BagMesh
 from .features.base import LayeredMeshStore, is_mesh_feature, upstream_bag_mesh
@@ -287,16 +287,15 @@ def solver_readiness(obj, limits=ResultLimits()):
                                            limits)
 
 
-def inflated_volume(obj, pressure=InflationSpec.pressure):
+def inflated_volume(obj, pressure=INFLATION["pressure"].default):
     """The paper's inflated-volume measure of the object's mesh (core/inflation.py): its bag
     inflated by `pressure` MPa with rest lengths from the reference and from the mesh; a
     dict of both volumes (litres), their ratio, the solves' residuals and steps (judge the
     residuals: a folded mesh may stop short of InflationSpec.tolerance). Minutes at 10k
     elements."""
     require_valid(obj)
-    if not float(pressure) > 0:
-        raise AirbagFoldError(f"pressure must be greater than 0 MPa, got {pressure}")
-    return inflated_volume_ratio(layered_mesh(obj), InflationSpec(pressure=float(pressure)))
+    spec = InflationSpec(pressure=INFLATION["pressure"].check(pressure))
+    return inflated_volume_ratio(layered_mesh(obj), spec)
 
 
 def result_warnings(obj, figures=None, ready=None, limits=ResultLimits()):

@@ -196,9 +196,9 @@ def test_part_id_too_large(mesh, tmp_path):
 
 def test_bad_values_name_themselves(mesh, tmp_path):
     cases = [({"node_offset": -1}, r"node_offset must be a whole number >= 0, got -1"),
-             ({"element_offset": 1.5}, r"element_offset must be a whole number"),
-             ({"thickness": 0}, r"thickness must be a number greater than 0, got 0"),
-             ({"young": float("nan")}, r"young must be a number greater than 0, got nan"),
+             ({"element_offset": 1.5}, r"element_offset must be a whole number >= 0, got 1.5"),
+             ({"thickness": 0}, r"thickness must be greater than 0 mm, got 0"),
+             ({"young": float("nan")}, r"young must be a finite number, got nan"),
              ({"poisson": 0.5}, r"poisson must be from 0 to below 0.5, got 0.5"),
              ({"units": ("in", "lbf", "s")}, r"units \('in', 'lbf', 's'\) is not one of"),
              ({"title": ""}, r"title must be a non-empty string")]

@@ -1,7 +1,8 @@
 """Plan files: JSON descriptions of a bag, its mesh, its folds and its exports.
 
 Parsing and validation only (pure Python); plan_runner.py builds the document.  Unknown
-keys, wrong types and bad values are errors that name the offending key and value.
+keys, wrong types and bad values are errors that name the offending key and value; values
+follow the rules of core/parameters.py, as in the console API.
 """
 import json
 import os

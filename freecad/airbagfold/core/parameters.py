@@ -1,5 +1,6 @@
-"""The parameters a user sets, feature by feature (outline, bag, mesh, fold, coarsen, check):
-each with its name, default, unit, rule and a one-line description, in one place.
+"""The parameters a user sets, feature by feature (outline, bag, mesh, fold, coarsen, check),
+and those of an export and of the inflated-volume measure: each with its name, default,
+unit, rule and a one-line description, in one place.
 
 The console API, plans and the features take their defaults from here and check values by
 these rules, so a bad value is refused with the same words wherever it is given: the API
@@ -14,6 +15,7 @@ from dataclasses import dataclass
 from .coarsen import DEFAULT_BEND_ROWS, DEFAULT_TOLERANCE
 from .errors import AirbagFoldError
 from .fold import DEFAULT_BEND_RESOLUTION, DEFAULT_CLEARANCE, SENSES, SIDES
+from .inflation import InflationSpec
 from .limits import DEFAULT_ELEMENT_LIMIT, ELEMENTS_PER_SQUARE
 from .quality import FABRIC_E, FABRIC_NU, FABRIC_RHO
 
@@ -217,5 +219,31 @@ CHECK = _group(
               "Nodes count for the clearance when their reference positions are farther "
               "apart than this (mm); 0: three element sizes", "ClearanceSeparation"))
 
+# the solver decks' numbers and material (io/options.py ExportOptions; title and units are
+# checked there); values in mm, t, s whatever units the deck is written in
+EXPORT = _group(
+    Parameter("node_offset", 0, "", Whole(0), "Node id = mesh index + 1 + node_offset"),
+    Parameter("element_offset", 0, "", Whole(0),
+              "Element id = mesh index + 1 + element_offset"),
+    Parameter("part_offset", 0, "", Whole(0),
+              "Part id = part code + part_offset; material, section and set ids start at "
+              "part_offset + 1"),
+    Parameter("thickness", 0.3, "mm", POSITIVE, "Fabric thickness"),
+    Parameter("density", FABRIC_RHO, "t/mm^3", POSITIVE, "Fabric density"),
+    Parameter("young", FABRIC_E, "MPa", POSITIVE, "Fabric Young's modulus"),
+    Parameter("poisson", FABRIC_NU, "", CHECK["nu"].rule, "Fabric Poisson's ratio"),
+    Parameter("inflation", False, "", Switch(),
+              "LS-DYNA only: a complete inflation deck around the mesh"),
+    Parameter("end_time", 0.05, "s", POSITIVE, "Termination time of the inflation deck"),
+    Parameter("inflator_mass", 1.5e-6, "t", POSITIVE,
+              "Gas the inflator delivers over inflator_time (1.5 g)"),
+    Parameter("inflator_time", 0.03, "s", POSITIVE, "Time the inflator delivers its gas in"),
+    Parameter("gas_temperature", 800.0, "K", POSITIVE, "Temperature of the inflator gas"))
+
+# the paper's inflated-volume measure of a mesh (api.inflated_volume)
+INFLATION = _group(
+    Parameter("pressure", InflationSpec.pressure, "MPa", POSITIVE,
+              "Pressure the bag is inflated by, against tension-only edge springs"))
+
 GROUPS = {"outline": OUTLINE, "bag": BAG, "mesh": MESH, "fold": FOLD, "coarsen": COARSEN,
-          "check": CHECK}
+          "check": CHECK, "export": EXPORT, "inflation": INFLATION}

@@ -64,16 +64,15 @@ def add_parameter_property(obj, type_id, parameter, group):
     """Add the property that holds a core.parameters Parameter, with its description and
     default (an enumeration gets the parameter's choices, an integer constraint its range);
     returns True when it was added."""
-    if not add_property(obj, type_id, parameter.feature_property, group,
-                        parameter.description):
+    name = parameter.feature_property
+    if not add_property(obj, type_id, name, group, parameter.description):
         return False
-    if type_id == "App::PropertyEnumeration":
-        setattr(obj, parameter.feature_property, list(parameter.rule.choices))
     if type_id == "App::PropertyIntegerConstraint":
-        setattr(obj, parameter.feature_property,
-                (parameter.default, parameter.rule.low, parameter.rule.high, 1))
-    else:
-        setattr(obj, parameter.feature_property, parameter.default)
+        setattr(obj, name, (parameter.default, parameter.rule.low, parameter.rule.high, 1))
+        return True
+    if type_id == "App::PropertyEnumeration":
+        setattr(obj, name, list(parameter.rule.choices))      # the choices, then the value
+    setattr(obj, name, parameter.default)
     return True
 
 

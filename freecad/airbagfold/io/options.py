@@ -3,10 +3,10 @@
 The mesh is held in mm; the deck is written in the chosen unit system, and the material
 and inflation values are given in mm, t, s and converted with it.
 """
-import math
 from dataclasses import dataclass, fields, replace
 
 from ..core.errors import AirbagFoldError
+from ..core.parameters import EXPORT
 
 # Unit systems: factor from mm, t, s to the system's length, mass and time units.
 UNIT_SYSTEMS = {
@@ -19,28 +19,27 @@ UNIT_SYSTEMS = {
 
 @dataclass(frozen=True)
 class ExportOptions:
-    """Options of one export; values in mm, t, s whatever `units` the deck is written in."""
+    """Options of one export; values in mm, t, s whatever `units` the deck is written in.
+    Defaults and rules of all but the title and the units: core/parameters.py EXPORT."""
     title: str = "Airbag Fold bag"
-    node_offset: int = 0          # node id = mesh index + 1 + node_offset
-    element_offset: int = 0       # element id = mesh index + 1 + element_offset
-    part_offset: int = 0          # part id = part code + part_offset; also material,
-                                  # section and set ids start at part_offset + 1
+    node_offset: int = EXPORT["node_offset"].default
+    element_offset: int = EXPORT["element_offset"].default
+    part_offset: int = EXPORT["part_offset"].default
     units: tuple = ("mm", "t", "s")
-    thickness: float = 0.3        # fabric thickness, mm
-    density: float = 9.0e-10      # t/mm^3 (900 kg/m^3)
-    young: float = 300.0          # MPa (0.3 GPa)
-    poisson: float = 0.3
-    inflation: bool = False       # LS-DYNA only: a complete inflation deck around the mesh
-    end_time: float = 0.05        # s, inflation deck termination time
-    inflator_mass: float = 1.5e-6  # t (1.5 g) of gas, delivered over inflator_time
-    inflator_time: float = 0.03   # s
-    gas_temperature: float = 800.0  # K
+    thickness: float = EXPORT["thickness"].default
+    density: float = EXPORT["density"].default
+    young: float = EXPORT["young"].default
+    poisson: float = EXPORT["poisson"].default
+    inflation: bool = EXPORT["inflation"].default
+    end_time: float = EXPORT["end_time"].default
+    inflator_mass: float = EXPORT["inflator_mass"].default
+    inflator_time: float = EXPORT["inflator_time"].default
+    gas_temperature: float = EXPORT["gas_temperature"].default
 
     def __post_init__(self):
-        for name in ("node_offset", "element_offset", "part_offset"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-                raise AirbagFoldError(f"{name} must be a whole number >= 0, got {value!r}")
+        for parameter in EXPORT.values():
+            # checked, not normalised: a deck writes the value as given
+            parameter.check(getattr(self, parameter.name))
         units = tuple(self.units)
         if units not in UNIT_SYSTEMS:
             allowed = "; ".join(", ".join(u) for u in UNIT_SYSTEMS)
@@ -50,14 +49,6 @@ class ExportOptions:
             raise AirbagFoldError(f"title must be a non-empty string, got {self.title!r}")
         if not self.title.isprintable() or not self.title.isascii():
             raise AirbagFoldError(f"title must be printable ASCII, got {self.title!r}")
-        for name in ("thickness", "density", "young", "end_time", "inflator_mass",
-                     "inflator_time", "gas_temperature"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) \
-                    or not math.isfinite(value) or value <= 0:
-                raise AirbagFoldError(f"{name} must be a number greater than 0, got {value!r}")
-        if not (isinstance(self.poisson, (int, float)) and 0 <= self.poisson < 0.5):
-            raise AirbagFoldError(f"poisson must be from 0 to below 0.5, got {self.poisson!r}")
 
     @classmethod
     def of(cls, options=None, **values):
