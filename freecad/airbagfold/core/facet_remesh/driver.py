@@ -9,21 +9,24 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import AirbagFoldError
-from ..geometry import element_vector_areas
 from ..layered_mesh import LayeredMesh
+from ..fold import FLAT_STRAIN
+from ..geometry import element_side_strains
 from ..quality import characteristic_length
-from .facets import PLANE_TOL, facet_borders, planar_facets
-from .geo import geo_scripts
+from .facets import PLANE_TOL, facet_borders, planar_facets, refined_regions
+from .geo import facet_blocks
 from .mapping import SheetJob, mapped_back
-from .pieces import chain_pieces
-from .readback import CachedMeshes, joined_meshes
+from .pieces import chain_pieces, settled_pieces
+from .readback import FacetMeshes, joined_meshes
 from .sheet import Sheet
 from .tiling import checked
 
-SCRIPT_ELEMENTS = 4000      # about this many new elements per Gmsh script (each run
-                            # costs some 0.1 s to start; a later pass meshes anew only
-                            # the scripts it changed)
+SCRIPT_ELEMENTS = 20000     # about this many new elements per Gmsh script (each run
+                            # costs some 0.5 s to start; a later pass meshes anew only
+                            # the facets whose boundary it changed)
 SHORT_FACTOR = 0.5          # a facet with an element shorter than this x size is re-meshed
+REGION_RINGS = 1            # a facet is re-meshed this many rings of nodes around its
+                            # short elements, and keeps its other elements
 MAX_ATTEMPTS = 8            # re-mesh passes, each keeping the facets the last one got wrong
 
 
@@ -36,14 +39,14 @@ class PassResult:
 
 @dataclass
 class FacetRemesh:
-    """One re-mesh across its passes: the input, the target size, the Gmsh script of
-    each facet (fixed for all passes, so that a pass's unchanged scripts are not meshed
-    again) and Gmsh's meshes so far."""
+    """One re-mesh across its passes: the input, the target size, Gmsh's facet meshes
+    so far and the chains' pieces (a chain cut in an earlier pass keeps its pieces, so
+    that the facets a failure does not touch keep their boundary and their mesh)."""
     mesh: LayeredMesh
     size: float
-    script_of_facet: np.ndarray
-    meshes: CachedMeshes
+    meshes: FacetMeshes
     free: set = field(default_factory=set)    # facets that failed as strips: meshed freely
+    settled: dict = field(default_factory=dict)   # chain (its nodes) -> pieces
 
     def run_pass(self, facet):
         """One re-mesh of the facets (`facet`: the facet of each element, -1 kept)."""
@@ -66,17 +69,19 @@ class FacetRemesh:
                           borders.facet_of_half[sel], outer)
             if sheet.pinched:
                 return PassResult(None, np.asarray(sheet.pinched), info)
-            cut = chain_pieces(sheet, self.size, self.free)
+            cut = chain_pieces(sheet, self.size, self.free, self.settled)
             info["strip_facets"].update(cut.strips)
             info["strips"] += len(cut.strips)
-            sheets.append(SheetJob(float(z[0]), geo_scripts(sheet, self.size, cut,
-                                                            self.script_of_facet)))
-        # the scripts of both panels meshed side by side
-        meshed = self.meshes([sc.text for sh in sheets for sc in sh.scripts.scripts])
+            sheets.append(SheetJob(float(z[0]), facet_blocks(sheet, self.size, cut)))
+            self.settled.update(settled_pieces(sheet, cut))
+        # the facets of both panels meshed side by side
+        meshed = self.meshes([b for sh in sheets for b in sh.blocks.blocks.values()])
         joined, done = [], 0
         for sh in sheets:
-            joined.append(joined_meshes(meshed[done:done + len(sh.scripts.scripts)], sh.scripts))
-            done += len(sh.scripts.scripts)
+            count = len(sh.blocks.blocks)
+            joined.append(joined_meshes(meshed[done:done + count], list(sh.blocks.blocks),
+                                        sh.blocks))
+            done += count
         remeshed, failed = checked(mesh, borders, mapped_back(mesh, facet, sheets, joined))
         if len(failed):
             return PassResult(None, failed, info)
@@ -117,11 +122,10 @@ def remesh_facets(mesh, size, mesh_scripts, short=SHORT_FACTOR, progress=None):
     again.  progress(fraction, message), if given, hears of each pass."""
     if not np.isfinite(size) or size <= 0:
         raise AirbagFoldError(f"target element size must be greater than 0 mm, got {size}")
-    facet = planar_facets(mesh)
-    refined = np.zeros(int(facet.max()) + 1, dtype=bool)
     length = characteristic_length(mesh.positions, mesh.elements)
-    refined[facet[(facet >= 0) & (length < short * size)]] = True
-    facet = np.where((facet >= 0) & refined[np.maximum(facet, 0)], facet, -1)
+    strain = np.abs(element_side_strains(mesh.positions, mesh.reference, mesh.elements))
+    facet = refined_regions(mesh, planar_facets(mesh), length < short * size,
+                            strain.max(axis=1) <= FLAT_STRAIN, REGION_RINGS)
     if not (facet >= 0).any():
         return mesh.copy(), {"facets": 0, "strips": 0, "attempts": 0,
                              "input_node": np.arange(mesh.n_nodes),
@@ -129,15 +133,12 @@ def remesh_facets(mesh, size, mesh_scripts, short=SHORT_FACTOR, progress=None):
                              "elements_after": mesh.n_elements}
     member = facet >= 0
     facet[member] = np.unique(facet[member], return_inverse=True)[1]
-    # facets in id order, about SCRIPT_ELEMENTS new elements per Gmsh script
-    area = np.abs(element_vector_areas(mesh.reference, mesh.elements)[member, 2])
-    expected = np.bincount(facet[member], weights=area) / size ** 2
-    script_of_facet = ((np.cumsum(expected) - expected) // SCRIPT_ELEMENTS).astype(np.int64)
-    remesh = FacetRemesh(mesh, size, script_of_facet, CachedMeshes(mesh_scripts))
+    remesh = FacetRemesh(mesh, size, FacetMeshes(mesh_scripts, SCRIPT_ELEMENTS))
+    n_facets = int(facet.max()) + 1
     for attempt in range(1, MAX_ATTEMPTS + 1):
         if progress:
             # the first pass meshes everything, later ones what changed: half the rest each
-            progress(1 - 0.5 ** (attempt - 1), f"re-meshing {len(expected)} refined facets "
+            progress(1 - 0.5 ** (attempt - 1), f"re-meshing {n_facets} refined facets "
                      f"through Gmsh, pass {attempt}")
         result = remesh.run_pass(facet)
         out, bad, info = result.mesh, result.failed, result.info

@@ -66,6 +66,37 @@ def planar_facets(mesh):
     return label
 
 
+def refined_regions(mesh, facet, short, unstrained, rings):
+    """Facet ids per element (-1: kept) of the refined regions: the elements of refined
+    planar facets (`facet`, holding a `short` element) within `rings` rings of nodes of a
+    short one or `unstrained`, each connected piece of a facet's of two or more elements
+    a facet of its own.  Strained elements away from the refinement keep their mesh:
+    elements of the target size made across them would carry their strain over more
+    fabric."""
+    el = mesh.elements
+    corners = np.where(el >= 0, el, el[:, :1])
+    near = short & (facet >= 0)
+    for _ in range(rings):
+        node = np.zeros(mesh.n_nodes, dtype=bool)
+        node[corners[near].ravel()] = True
+        near = node[corners].any(axis=1)
+    refined = np.zeros(int(facet.max()) + 1, dtype=bool)
+    refined[facet[short & (facet >= 0)]] = True
+    label = np.where((near | unstrained) & (facet >= 0) & refined[np.maximum(facet, 0)],
+                     facet, -1)
+    _, owner, h1, h2 = twin_half_edges(el, mesh.n_nodes)
+    e1, e2 = owner[h1], owner[h2]
+    join = (label[e1] == label[e2]) & (label[e1] >= 0)
+    m = len(el)
+    graph = coo_matrix((np.ones(join.sum()), (e1[join], e2[join])), shape=(m, m))
+    _, piece = connected_components(graph, directed=False)
+    count = np.bincount(piece, minlength=m)
+    member = (label >= 0) & (count[piece] >= 2)
+    out = np.full(m, -1, dtype=np.int64)
+    out[member] = np.unique(piece[member], return_inverse=True)[1]
+    return out
+
+
 @dataclass(frozen=True)
 class FacetBorders:
     """The facets one pass of the re-mesh meshes anew, and their borders as half-edges."""

@@ -1,7 +1,8 @@
 """Gmsh geometry (.geo) writing for the facet re-mesh: a sheet's chains, cut into their
-pieces (pieces), become fixed line segments and its facets plane surfaces (strips
-transfinite), grouped into scripts that the caller's mesher runs side by side (readback
-takes the meshes back).
+pieces (pieces), become fixed line segments and each facet a plane surface (strips
+transfinite) with entities of its own (FacetBlock), so that a facet's mesh depends on its
+boundary alone: readback keeps it by that boundary across passes and meshes anew only
+the facets whose boundary changed, grouped into scripts (script_text) run side by side.
 """
 from dataclasses import dataclass
 
@@ -11,20 +12,34 @@ import numpy as np
 # sqrt(3)/2 h^2: Gmsh meshes free facets at this x the target size, so that their quads
 # have the area of a square of the target size (the chains keep pieces of the size).
 GMSH_LENGTH_FACTOR = (2.0 / np.sqrt(3.0)) ** 0.5
+# no coherence: the facets of a script repeat the points and lines they share, each
+# surface being meshed from its own fixed boundary
 HEADER = ("Mesh.Algorithm = 6;", "Mesh.RecombineAll = 1;", "Mesh.RecombinationAlgorithm = 1;",
-          "Mesh.CharacteristicLengthExtendFromBoundary = 0;")
+          "Mesh.CharacteristicLengthExtendFromBoundary = 0;", "Geometry.AutoCoherence = 0;",
+          "Mesh.MshFileVersion = 2.2;")
 
 
 @dataclass(frozen=True)
-class GeoScript:
-    text: str
-    points: np.ndarray          # the sheet point of each Gmsh point, in Gmsh's order (1-based ids)
+class FacetBlock:
+    """One facet's Gmsh entities, numbered from 1: its boundary points, the segments
+    between them and its loops (outer first), meshed at `size` mm."""
+    points: np.ndarray          # (k,) the sheet point of each Gmsh point
+    xy: np.ndarray              # (k, 2) their reference coordinates
+    lines: np.ndarray           # (l, 2) point indices (0-based) of each segment
+    loops: tuple                # per loop, its signed segment ids (1-based)
+    corners: tuple              # a strip's 4 corner point indices (0-based), else ()
+    size: float
+    expected: float             # about how many elements Gmsh makes of it
+
+    def key(self):
+        """What the facet's mesh depends on: its boundary and how it is meshed."""
+        return (self.xy.tobytes(), self.lines.tobytes(), self.loops, self.corners, self.size)
 
 
 @dataclass(frozen=True)
-class SheetScripts:
-    """A sheet's Gmsh scripts and the points they share."""
-    scripts: list               # GeoScript each
+class SheetBlocks:
+    """A sheet's facet blocks and the points they share."""
+    blocks: dict                # facet -> its FacetBlock
     point_xy: np.ndarray        # (k, 2) the sheet points' reference coordinates
     node_of_point: np.ndarray   # per sheet point, its node (-1: a new point on a chain,
                                 # shared by the facets beside it)
@@ -37,22 +52,18 @@ class SheetPoints:
     of_chain: dict              # chain id -> its sheet points, end to end
 
 
-def geo_scripts(sheet, target_size, cut, script_of_facet):
-    """The Gmsh scripts of a sheet: every chain cut into its pieces (`cut`, fixed segments),
-    the facets as plane surfaces meshed at GMSH_LENGTH_FACTOR x `target_size` mm, strips
-    transfinite.  The facets are split into groups (`script_of_facet`), a script each:
-    Gmsh meshes every surface from its fixed boundary alone, so the groups mesh side by
-    side, and a later pass meshes again only the groups it changed."""
+def facet_blocks(sheet, target_size, cut):
+    """The FacetBlock of every facet of a sheet: every chain cut into its pieces (`cut`,
+    fixed segments), meshed at GMSH_LENGTH_FACTOR x `target_size` mm, strips
+    transfinite."""
     size = GMSH_LENGTH_FACTOR * target_size
     points = _sheet_points(sheet, cut.pieces)
-    groups = {}
-    for f in sheet.surfaces:
-        groups.setdefault(script_of_facet[f], []).append(f)
-    scripts = [_script(sheet, facets, points, cut.strips, size) for facets in groups.values()]
-    node_of_point = np.full(len(points.xy), -1, dtype=np.int64)
+    xy = np.array(points.xy, dtype=float).reshape(-1, 2)
+    blocks = {f: _block(sheet, f, points, xy, cut.strips, size) for f in sheet.surfaces}
+    node_of_point = np.full(len(xy), -1, dtype=np.int64)
     for node, sp in points.of_node.items():
         node_of_point[sp] = node
-    return SheetScripts(scripts, np.array(points.xy, dtype=float).reshape(-1, 2), node_of_point)
+    return SheetBlocks(blocks, xy, node_of_point)
 
 
 def _sheet_points(sheet, pieces):
@@ -76,44 +87,58 @@ def _sheet_points(sheet, pieces):
     return points
 
 
-def _script(sheet, facets, points, strips, size):
-    """The script of one group of facets, meshed at `size` mm."""
-    lines = [*HEADER, f"Mesh.CharacteristicLengthMax = {size!r};", "Mesh.MshFileVersion = 2.2;"]
-    local, used = {}, []            # sheet point -> Gmsh point id; sheet points by id
+def _block(sheet, f, points, xy, strips, size):
+    loops = sheet.surfaces[f]
+    local, used = {}, []            # sheet point -> local index; sheet points by index
+    lines, segments_of = [], {}
 
     def point(sp):
         if sp not in local:
-            used.append(sp)
             local[sp] = len(used)
-            x, y = points.xy[sp]
-            lines.append(f"Point({local[sp]}) = {{{float(x)!r}, {float(y)!r}, 0, {size!r}}};")
+            used.append(sp)
         return local[sp]
 
-    segments_of, line_id, loop_id = {}, 0, 0
-    for f in facets:
-        loops = sheet.surfaces[f]
-        for cid in sorted({abs(c) for loop in loops for c in loop} - segments_of.keys()):
-            ids = [point(sp) for sp in points.of_chain[cid]]
-            segs = []
-            for a, b in zip(ids[:-1], ids[1:]):
-                line_id += 1
-                lines.append(f"Line({line_id}) = {{{a}, {b}}};")
-                segs.append(line_id)
-            lines.append(f"Transfinite Curve{{{', '.join(map(str, segs))}}} = 2;")
-            segments_of[cid] = segs
-        areas = [abs(sheet.loop_area(lp)) for lp in loops]
-        ids = []
-        for k in np.argsort(areas)[::-1]:
-            signed = []
-            for c in loops[k]:
-                segs = segments_of[abs(c)]
-                signed += segs if c > 0 else [-s for s in segs[::-1]]
-            loop_id += 1
-            lines.append(f"Curve Loop({loop_id}) = {{{', '.join(map(str, signed))}}};")
-            ids.append(loop_id)
-        lines.append(f"Plane Surface({f + 1}) = {{{', '.join(map(str, ids))}}};")
-        if f in strips:
-            corners = [point(points.of_node[n]) for n in strips[f]]
-            lines.append(f"Transfinite Surface{{{f + 1}}} = "
-                         f"{{{', '.join(map(str, corners))}}};")
-    return GeoScript("\n".join(lines) + "\n", np.array(used, dtype=np.int64))
+    for cid in sorted({abs(c) for loop in loops for c in loop}):
+        ids = [point(sp) for sp in points.of_chain[cid]]
+        segments_of[cid] = list(range(len(lines) + 1, len(lines) + len(ids)))
+        lines += zip(ids[:-1], ids[1:])
+    areas = [abs(sheet.loop_area(lp)) for lp in loops]
+    signed_loops = []
+    for k in np.argsort(areas)[::-1]:
+        signed = []
+        for c in loops[k]:
+            segs = segments_of[abs(c)]
+            signed += segs if c > 0 else [-s for s in segs[::-1]]
+        signed_loops.append(tuple(signed))
+    corners = tuple(point(points.of_node[n]) for n in strips[f]) if f in strips else ()
+    area = max(2 * max(areas) - sum(areas), 0.0)      # the outer loop less the holes
+    return FacetBlock(np.array(used, dtype=np.int64), xy[used],
+                      np.array(lines, dtype=np.int64).reshape(-1, 2), tuple(signed_loops),
+                      corners, size, area / (size / GMSH_LENGTH_FACTOR) ** 2)
+
+
+def script_text(blocks):
+    """One Gmsh script of facet blocks, block k as Plane Surface(k + 1), each with
+    entities of its own."""
+    out = [*HEADER, f"Mesh.CharacteristicLengthMax = {max(b.size for b in blocks)!r};"]
+    n_points = n_lines = n_loops = 0
+    for k, block in enumerate(blocks):
+        s = block.size
+        out += [f"Point({n_points + i + 1}) = {{{float(x)!r}, {float(y)!r}, 0, {s!r}}};"
+                for i, (x, y) in enumerate(block.xy)]
+        out += [f"Line({n_lines + i + 1}) = {{{n_points + a + 1}, {n_points + b + 1}}};"
+                for i, (a, b) in enumerate(block.lines.tolist())]
+        out.append(f"Transfinite Curve{{{n_lines + 1}:{n_lines + len(block.lines)}}} = 2;")
+        loop_ids = []
+        for loop in block.loops:
+            n_loops += 1
+            segs = ", ".join(str(n_lines + s if s > 0 else -(n_lines - s)) for s in loop)
+            out.append(f"Curve Loop({n_loops}) = {{{segs}}};")
+            loop_ids.append(str(n_loops))
+        out.append(f"Plane Surface({k + 1}) = {{{', '.join(loop_ids)}}};")
+        if block.corners:
+            corners = ", ".join(str(n_points + c + 1) for c in block.corners)
+            out.append(f"Transfinite Surface{{{k + 1}}} = {{{corners}}};")
+        n_points += len(block.xy)
+        n_lines += len(block.lines)
+    return "\n".join(out) + "\n"

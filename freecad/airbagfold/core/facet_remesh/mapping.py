@@ -8,14 +8,14 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
-from .geo import SheetScripts
+from .geo import SheetBlocks
 
 
 @dataclass(frozen=True)
 class SheetJob:
-    """A sheet's part in a pass: its reference plane's height and its Gmsh scripts."""
+    """A sheet's part in a pass: its reference plane's height and its facet blocks."""
     height: float
-    scripts: SheetScripts
+    blocks: SheetBlocks
 
 
 @dataclass(frozen=True)
@@ -48,7 +48,7 @@ def mapped_back(mesh, facet, sheets, joined):
 def _mapped_sheet(mesh, facet, sheet, sheet_mesh, n_next):
     """One sheet's new nodes (positions, references; numbered from n_next on) and its
     elements in bag numbering."""
-    point_xy, node_of_point = sheet.scripts.point_xy, sheet.scripts.node_of_point
+    point_xy, node_of_point = sheet.blocks.point_xy, sheet.blocks.node_of_point
     gids, rows, surface = sheet_mesh.node_ids, sheet_mesh.elements, sheet_mesh.facet
     # ids up to the sheet's point count are its points (readback.joined_meshes)
     at_point = gids <= len(point_xy)

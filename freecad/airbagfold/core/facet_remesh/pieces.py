@@ -62,13 +62,30 @@ def _strip_sides(sheet, loop, size):
     return [[loop[i] for i in r] for r in runs], corners
 
 
-def chain_pieces(sheet, size, free=()):
+def chain_key(chain):
+    """A chain's nodes, the same either way round: what a later pass knows it by."""
+    return min(tuple(chain), tuple(chain[::-1]))
+
+
+def settled_pieces(sheet, cut):
+    """The pieces of every chain of a sheet by chain_key, for the passes after."""
+    return {chain_key(chain): cut.pieces[c] for c, chain in enumerate(sheet.chains, start=1)}
+
+
+def chain_pieces(sheet, size, free=(), settled=None):
     """The sheet's chains cut into pieces of about `size`, and the facets meshed as strips:
     a thin facet (not in `free`) whose two sides get the same count of pieces (so that its
     row of quads lines up: a transfinite surface) and whose ends have as many chains
-    each, one piece per chain."""
-    pieces = {c: max(1, int(round(sheet.chain_length(c) / size)))
-              for c in range(1, len(sheet.chains) + 1)}
+    each, one piece per chain.  A chain in `settled` (an earlier pass's settled_pieces)
+    keeps its pieces, and only the facets with a chain not in it are evened, so that a
+    facet away from the last pass's failures keeps its boundary and its mesh."""
+    settled = settled or {}
+    pieces, fresh = {}, set()
+    for c, chain in enumerate(sheet.chains, start=1):
+        known = settled.get(chain_key(chain))
+        if known is None:
+            fresh.add(c)
+        pieces[c] = known or max(1, int(round(sheet.chain_length(c) / size)))
     locked = set()
     for c, chain in enumerate(sheet.chains, start=1):
         if (min(chain[0], chain[1]), max(chain[0], chain[1])) in sheet.outer:
@@ -93,7 +110,9 @@ def chain_pieces(sheet, size, free=()):
         pieces = trial
         locked.update(ends, (abs(c) for c in side_a + side_b))
         strips[f] = corners
-    _even_boundaries(sheet, pieces, locked, strips, size)
+    touched = {f for f, loops in sheet.surfaces.items()
+               if any(abs(c) in fresh for lp in loops for c in lp)}
+    _even_boundaries(sheet, pieces, locked, strips, size, touched)
     return ChainPieces(pieces, strips)
 
 
@@ -122,11 +141,12 @@ def _balance(sheet, pieces, locked, side_a, side_b):
     return False
 
 
-def _even_boundaries(sheet, pieces, fixed, strips, size):
-    """Give every freely meshed facet an even number of boundary nodes, so that Gmsh's
-    Blossom recombination can make it all quads: along a spanning forest of the facets
-    joined by free chains, an odd facet adds or drops a piece on the chain to its parent."""
-    free = [f for f in sheet.surfaces if f not in strips]
+def _even_boundaries(sheet, pieces, fixed, strips, size, touched):
+    """Give every freely meshed facet of `touched` an even number of boundary nodes, so
+    that Gmsh's Blossom recombination can make it all quads: along a spanning forest of
+    those facets joined by free chains, an odd facet adds or drops a piece on the chain
+    to its parent (a tree's root may stay odd: one triangle)."""
+    free = [f for f in sheet.surfaces if f not in strips and f in touched]
     odd = {f: sum(pieces[abs(c)] for lp in sheet.surfaces[f] for c in lp) % 2 for f in free}
     facets_of = {}
     for f in free:
