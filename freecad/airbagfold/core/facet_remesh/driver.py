@@ -10,7 +10,7 @@ import numpy as np
 
 from ..errors import AirbagFoldError
 from ..layered_mesh import LayeredMesh
-from ..fold import FLAT_STRAIN
+from ..fidelity import SHARE_LEVELS
 from ..geometry import element_side_strains
 from ..quality import characteristic_length
 from .facets import PLANE_TOL, facet_borders, planar_facets, refined_regions
@@ -25,8 +25,6 @@ SCRIPT_ELEMENTS = 20000     # about this many new elements per Gmsh script (each
                             # costs some 0.5 s to start; a later pass meshes anew only
                             # the facets whose boundary it changed)
 SHORT_FACTOR = 0.5          # a facet with an element shorter than this x size is re-meshed
-REGION_RINGS = 1            # a facet is re-meshed this many rings of nodes around its
-                            # short elements, and keeps its other elements
 MAX_ATTEMPTS = 8            # re-mesh passes, each keeping the facets the last one got wrong
 
 
@@ -125,7 +123,7 @@ def remesh_facets(mesh, size, mesh_scripts, short=SHORT_FACTOR, progress=None):
     length = characteristic_length(mesh.positions, mesh.elements)
     strain = np.abs(element_side_strains(mesh.positions, mesh.reference, mesh.elements))
     facet = refined_regions(mesh, planar_facets(mesh), length < short * size,
-                            strain.max(axis=1) <= FLAT_STRAIN, REGION_RINGS)
+                            strain.max(axis=1) > 0.01 * SHARE_LEVELS[0])
     if not (facet >= 0).any():
         return mesh.copy(), {"facets": 0, "strips": 0, "attempts": 0,
                              "input_node": np.arange(mesh.n_nodes),

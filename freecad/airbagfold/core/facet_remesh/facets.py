@@ -16,6 +16,9 @@ from ..topology import directed_edges, edge_incidence
 
 FACET_ANGLE_DEG = 1e-3      # elements joined across an edge this flat are one facet
 PLANE_TOL = 1e-4            # mm, a facet's nodes lie this close to its plane
+SHORT_RINGS = 1             # rings of nodes around a short element re-meshed with it
+STRAINED_RINGS = 2          # and kept around a strained one (three keep the demo's
+                            # strained shares at 10 mm but make 1.23 x its flat count)
 
 
 def twin_half_edges(elements, n_nodes):
@@ -66,24 +69,29 @@ def planar_facets(mesh):
     return label
 
 
-def refined_regions(mesh, facet, short, unstrained, rings):
-    """Facet ids per element (-1: kept) of the refined regions: the elements of refined
-    planar facets (`facet`, holding a `short` element) within `rings` rings of nodes of a
-    short one or `unstrained`, each connected piece of a facet's of two or more elements
-    a facet of its own.  Strained elements away from the refinement keep their mesh:
-    elements of the target size made across them would carry their strain over more
-    fabric."""
-    el = mesh.elements
-    corners = np.where(el >= 0, el, el[:, :1])
-    near = short & (facet >= 0)
+def ringed(mesh, mask, rings):
+    """The elements within `rings` rings of nodes of the `mask` ones."""
+    corners = np.where(mesh.elements >= 0, mesh.elements, mesh.elements[:, :1])
     for _ in range(rings):
         node = np.zeros(mesh.n_nodes, dtype=bool)
-        node[corners[near].ravel()] = True
-        near = node[corners].any(axis=1)
+        node[corners[mask].ravel()] = True
+        mask = node[corners].any(axis=1)
+    return mask
+
+
+def refined_regions(mesh, facet, short, strained):
+    """Facet ids per element (-1: kept) of the refined regions: the elements of refined
+    planar facets (`facet`, holding a `short` element) within SHORT_RINGS of a short one
+    or beyond STRAINED_RINGS of a `strained` one (its strain over the fidelity share's
+    least level), each connected piece of a facet's of two or more elements a facet of
+    its own.  Strained fabric away from the refinement keeps its mesh: elements of the
+    target size made across it would carry its strain over more fabric."""
     refined = np.zeros(int(facet.max()) + 1, dtype=bool)
     refined[facet[short & (facet >= 0)]] = True
-    label = np.where((near | unstrained) & (facet >= 0) & refined[np.maximum(facet, 0)],
-                     facet, -1)
+    wanted = ringed(mesh, short & (facet >= 0), SHORT_RINGS) | ~ringed(mesh, strained,
+                                                                      STRAINED_RINGS)
+    label = np.where(wanted & (facet >= 0) & refined[np.maximum(facet, 0)], facet, -1)
+    el = mesh.elements
     _, owner, h1, h2 = twin_half_edges(el, mesh.n_nodes)
     e1, e2 = owner[h1], owner[h2]
     join = (label[e1] == label[e2]) & (label[e1] >= 0)

@@ -4,6 +4,8 @@ each facet's loops of them; the facet re-mesh cuts the chains into pieces (piece
 writes them as Gmsh curves (geo).  A chain that curves in the reference is re-cut
 straight to CHAIN_TOL.
 """
+from functools import cached_property
+
 import numpy as np
 
 CHAIN_TOL = 0.02            # mm, a boundary chain is re-cut straight where it is this straight
@@ -106,14 +108,27 @@ class Sheet:
                 loops.append(loop)
             self.surfaces[f] = loops
 
+    @cached_property
+    def _chain_lengths(self):
+        """Every chain's length, at once (the re-mesh asks for them chain by chain)."""
+        nodes = np.concatenate(self.chains) if self.chains else np.zeros(0, dtype=np.int64)
+        count = np.array([len(c) for c in self.chains], dtype=np.int64)
+        step = np.hypot(*np.diff(self.xy[nodes], axis=0).T)
+        start = np.cumsum(count) - count
+        step = np.concatenate([step, [0.0]])
+        step[np.cumsum(count)[:-1] - 1] = 0.0          # no step from one chain to the next
+        return np.add.reduceat(step, start) if len(start) else step[:0]
+
     def chain_length(self, cid):
-        p = self.xy[self.chains[abs(cid) - 1]]
-        return float(np.hypot(*np.diff(p, axis=0).T).sum())
+        return float(self._chain_lengths[abs(cid) - 1])
 
     def chain_points(self, cid, pieces):
         """`pieces + 1` points at equal arc length along a chain (its ends included), on its
         edges."""
-        p = self.xy[self.chains[abs(cid) - 1]]
+        chain = self.chains[abs(cid) - 1]
+        if pieces == 1:
+            return self.xy[[chain[0], chain[-1]]]
+        p = self.xy[chain]
         run = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(p, axis=0).T))])
         at = np.linspace(0.0, run[-1], pieces + 1)
         k = np.clip(np.searchsorted(run, at, side="right") - 1, 0, len(p) - 2)
