@@ -3,18 +3,23 @@ finer.
 
 Run: tools/freecad-python benchmarks/coarsen_benchmark.py [--sizes 10 4.4] [--rows N]
 Meshes come from real Gmsh through FreeCAD (fold_benchmark.py's child process); each size
-is folded and coarsened in a process of its own. Prints the element counts (unfolded,
-folded, coarsened, and the coarsened count over the unfolded one: issue target 1.2 x), the
-least characteristic length of the non-rim elements (target a fifth of the mesh size) and
-where the elements below that target lie (per kind: count, of them triangles, least
-length), the area change, the coarsening time, and the coarsened elements and fabric area
-per kind.
+is meshed (without the element limit) and then folded and coarsened in processes of its
+own. Prints the element counts (unfolded, folded, coarsened, and the coarsened count over
+the unfolded one: issue target 1.2 x), the coarsening time (target at 2.2 mm 15 s, at 10 mm
+2 s), the mass that mass scaling to the flat bag's least time step adds, folded and
+coarsened (quality_limits.solver_readiness; target 0.1 %), the elements below a fiftieth
+of the mesh size and the least characteristic length of the non-rim elements, where the
+elements below a fifth of the size lie (per kind: count, of them triangles, least length),
+the fidelity shares folded -> coarsened (fidelity.strained_shares: strained over 1 %,
+stretched over 1 %, largest stretch; target: not worse), the area change, and the
+coarsened elements and fabric area per kind.
 --rows N folds with N chords per half turn and coarsens with BendRows N (default: both at
 their defaults); --no-remesh coarsens by merges alone (CoarsenSpec(remesh=False)).
 """
 import argparse
 import json
 import os
+import subprocess
 import sys
 import tempfile
 import time
@@ -23,13 +28,28 @@ REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
 sys.path.insert(0, os.path.join(REPO, "benchmarks"))
 
-from fold_benchmark import PAPER_FOLDS, child_row, mesh_in_child  # noqa: E402
+from fold_benchmark import PAPER_FOLDS, child_row  # noqa: E402
+
+
+def mesh_bag(size, path):
+    """The demo's flat bag at `size` mm, without the element limit (2.2 mm is above it)."""
+    from freecad.airbagfold.freecad_env import ensure_freecad
+    FreeCAD = ensure_freecad()
+    from freecad.airbagfold import api
+    doc = FreeCAD.newDocument("bench")
+    mesh = api.make_bag_mesh(api.make_bag(api.disc_outline(640, doc=doc), gap=0.4), size=size,
+                             max_elements=0)
+    doc.recompute()
+    api.layered_mesh(mesh).save(path)
+    FreeCAD.closeDocument(doc.Name)
 
 
 def coarsen_bag(path, size, rows=None, remesh=True):
     from freecad.airbagfold.freecad_env import ensure_freecad
     ensure_freecad()         # FreeCAD's AdditionalPythonPackages: PyPI's Gmsh is there
     from freecad.airbagfold.core.coarsen import CoarsenSpec, coarsen
+    from freecad.airbagfold.core.fidelity import fidelity_figures
+    from freecad.airbagfold.core.quality_limits import flat_time_step, solver_readiness
     from freecad.airbagfold.core.fold import FoldSpec, fold
     from freecad.airbagfold.core.geometry import element_areas
     from freecad.airbagfold.core.layered_mesh import KIND_NAMES, KIND_RIM, LayeredMesh
@@ -57,7 +77,19 @@ def coarsen_bag(path, size, rows=None, remesh=True):
                             float(length[mine].min())]
                      for code, name in KIND_NAMES.items()
                      for mine in [short & (coarse.kind == code)] if mine.any()}
+    dt_flat = flat_time_step(flat)
+
+    def judged(mesh):
+        figures = fidelity_figures(mesh)
+        shares = figures["fabric_area_share_percent"]
+        return {"added_mass_percent": solver_readiness(mesh, dt_flat)["added_mass_percent"],
+                "over_1": shares["over_1_percent"],
+                "stretched_over_1": shares["stretched_over_1_percent"],
+                "stretch_max": figures["stretch_max_percent"]}
+
     return {"by_kind": by_kind, "short_by_kind": short_by_kind, "unfolded": flat.n_elements,
+            "below_fiftieth": int((length < size / 50).sum()),
+            "folded_figures": judged(folded), "coarse_figures": judged(coarse),
             "folded": folded.n_elements, "coarsened": coarse.n_elements, "seconds": seconds,
             "least_length": float(length[not_rim].min()),
             "area_change_percent": float(100 * (area - ref) / ref)}
@@ -72,7 +104,11 @@ def main():
     parser.add_argument("--no-remesh", action="store_true",
                         help="merges only, without the Gmsh re-mesh of the refined facets")
     parser.add_argument("--child", nargs=2, help=argparse.SUPPRESS)
+    parser.add_argument("--mesh", nargs=2, help=argparse.SUPPRESS)
     args = parser.parse_args()
+    if args.mesh:
+        mesh_bag(float(args.mesh[1]), args.mesh[0])
+        return
     if args.child:
         print(json.dumps(coarsen_bag(args.child[0], float(args.child[1]), args.rows,
                                      not args.no_remesh)))
@@ -80,15 +116,23 @@ def main():
     with tempfile.TemporaryDirectory() as folder:
         for size in args.sizes:
             path = os.path.join(folder, f"bag_{size}.npz")
-            mesh_in_child(size, path)
+            subprocess.run([sys.executable, os.path.abspath(__file__), "--mesh", path,
+                            str(size)], check=True, stdout=subprocess.DEVNULL)
             rows = [] if args.rows is None else ["--rows", str(args.rows)]
             rows += ["--no-remesh"] if args.no_remesh else []
             row = child_row(__file__, ["--child", path, str(size)] + rows)
+            fold, coarse = row["folded_figures"], row["coarse_figures"]
             print(f"size {size:4.1f} mm: {row['unfolded']} unfolded, {row['folded']} folded, "
                   f"{row['coarsened']} coarsened elements "
                   f"({row['coarsened'] / row['unfolded']:.2f} x unfolded) in "
-                  f"{row['seconds']:.1f} s; least characteristic length "
-                  f"{row['least_length']:.3f} mm; below {size / 5:.2f} mm (elements, "
+                  f"{row['seconds']:.1f} s; added mass {fold['added_mass_percent']:.4f} -> "
+                  f"{coarse['added_mass_percent']:.4f} %; {row['below_fiftieth']} elements "
+                  f"below {size / 50:.3f} mm, least characteristic length "
+                  f"{row['least_length']:.3f} mm; strained > 1 % {fold['over_1']:.2f} -> "
+                  f"{coarse['over_1']:.2f} %, stretched > 1 % {fold['stretched_over_1']:.2f} "
+                  f"-> {coarse['stretched_over_1']:.2f} %, largest stretch "
+                  f"{fold['stretch_max']:.1f} -> {coarse['stretch_max']:.1f} %; below "
+                  f"{size / 5:.2f} mm (elements, "
                   f"triangles, least mm): "
                   + (", ".join(f"{k} {n} {t} {low:.3f}" for k, (n, t, low)
                                in row["short_by_kind"].items()) or "none")

@@ -10,7 +10,9 @@ Each refusal (with its reason) and each area outlier is printed on a line of its
 --folds N folds N times instead of twice (each draw is then a sequence of N lines).
 --coarsen also coarsens each valid result at defaults (10 mm, re-mesh through Gmsh
 included): a coarse mesh counts when it is valid the same way and keeps the folded area
-to 1e-5; the least panel characteristic length of the coarse meshes is printed too.
+to 1e-5; the least panel characteristic length of the coarse meshes is printed too, and
+the mass that mass scaling to the flat bag's least time step adds (issue target 0.1 %) and
+the elements below a fiftieth of the 10 mm size, per pair beyond a target and at the end.
 """
 import argparse
 import os
@@ -26,6 +28,7 @@ from freecad.airbagfold.core.bag_assembly import assemble_bag  # noqa: E402
 from freecad.airbagfold.core.coarsen import CoarsenSpec, coarsen  # noqa: E402
 from freecad.airbagfold.core.layered_mesh import KIND_RIM  # noqa: E402
 from freecad.airbagfold.core.quality import characteristic_length  # noqa: E402
+from freecad.airbagfold.core.quality_limits import flat_time_step, solver_readiness  # noqa: E402
 from freecad.airbagfold.core.errors import AirbagFoldError  # noqa: E402
 from freecad.airbagfold.core.fold import FoldSpec, fold  # noqa: E402
 from freecad.airbagfold.core.intersect import self_intersections  # noqa: E402
@@ -52,6 +55,9 @@ def main():
     if args.folds < 1 or args.pairs < 1:
         parser.error(f"--folds and --pairs must be at least 1, got {args.folds} and "
                      f"{args.pairs}")
+    if args.coarsen:
+        from freecad.airbagfold.freecad_env import ensure_freecad
+        ensure_freecad()     # FreeCAD's AdditionalPythonPackages: PyPI's Gmsh is there
     pos, el = two_panels(30, 20, 300.0, 200.0, 0.4)
     bag = assemble_bag(pos, el, gap=0.4, size=10.0)
     rng = np.random.default_rng(args.seed)
@@ -59,6 +65,8 @@ def main():
     if args.coarsen:
         counts.update({"coarsened": 0, "coarsen refused": 0, "coarse invalid": 0})
     least = []                  # least panel characteristic length of each coarse mesh
+    added, specks = [], []      # added mass (percent) and elements below 0.2 mm of each
+    dt_flat = flat_time_step(bag)
     for k in range(args.pairs):
         mesh, lines = bag, []
         try:
@@ -94,6 +102,12 @@ def main():
             shift = (geometry.element_areas(coarse.positions, coarse.elements).sum()
                      / geometry.element_areas(mesh.positions, mesh.elements).sum() - 1)
             counts["coarsened" if good and abs(shift) <= 1e-5 else "coarse invalid"] += 1
+            added.append(solver_readiness(coarse, dt_flat)["added_mass_percent"])
+            specks.append(int((characteristic_length(coarse.positions, coarse.elements)
+                               < 10.0 / 50).sum()))
+            if added[-1] > 0.1 or specks[-1]:
+                print(f"pair {k}: added mass {added[-1]:.4f} %, {specks[-1]} elements below "
+                      f"0.2 mm (lines {'; '.join(lines)})")
             if not good or abs(shift) > 1e-5:
                 print(f"pair {k}: coarse mesh invalid or area moved {100 * shift:+.5f} % "
                       f"(lines {'; '.join(lines)})")
@@ -103,6 +117,9 @@ def main():
         print(f"least panel characteristic length of the coarse meshes: {min(least)[0]:.4f} "
               f"mm (pair {min(least)[1]}); below 0.1 mm in {sum(v < 0.1 for v in values)} of "
               f"{len(values)}, median {np.median(values):.3f} mm")
+        print(f"added mass to the flat bag's time step: largest {max(added):.4f} %, beyond "
+              f"0.1 % in {sum(a > 0.1 for a in added)} of {len(added)}; elements below 0.2 mm "
+              f"in {sum(n > 0 for n in specks)} of {len(specks)}")
 
 
 if __name__ == "__main__":

@@ -98,6 +98,70 @@ def test_coarse_characteristic_length_target(coarse_run):
     assert min(characteristic_length([nodes[n] for n in p]) for p in panel) >= MESH_SIZE / 5
 
 
+def _deck_time_steps(deck):
+    """Per shell of the deck, its time step (s) and its mass in proportion (reference
+    area), by the independent reader."""
+    nodes, shells, _, reference = deck
+    polys = [polygon_of(conn) for _, conn in shells.values()]
+    c = math.sqrt(300.0 / (9e-10 * 0.91))
+    dt = np.array([characteristic_length([nodes[n] for n in p]) / c for p in polys])
+    mass = np.array([polygon_area([reference[n] for n in p]) for p in polys])
+    return dt, mass
+
+
+def test_coarse_deck_runs_at_the_flat_time_step(coarse_run):
+    """Issue 18: mass scaling of the coarse deck to the flat bag's least time step adds at
+    most 0.1 % of the bag's mass."""
+    report, deck, _ = coarse_run
+    dt_flat = report["solver_readiness"]["flat_time_step_s"]
+    dt, mass = _deck_time_steps(deck)
+    below = dt < dt_flat
+    added = 100 * (mass[below] * ((dt_flat / dt[below]) ** 2 - 1)).sum() / mass.sum()
+    assert added == pytest.approx(report["solver_readiness"]["added_mass_percent"], rel=1e-3,
+                                  abs=1e-6)
+    assert added <= 0.1
+
+
+@pytest.mark.xfail(strict=True, reason="3 elements below 0.2 mm, least characteristic length "
+                   "0.085 mm (benchmarks/coarsen_benchmark.py): curved transient-bend "
+                   "elements where a bend crosses an earlier one, kept by the re-mesh, that "
+                   "no merge passing the metric tests removes")
+def test_no_coarse_element_below_a_fiftieth_of_the_size(coarse_run):
+    _, deck, _ = coarse_run
+    dt, _ = _deck_time_steps(deck)
+    c = math.sqrt(300.0 / (9e-10 * 0.91))
+    assert (dt * c).min() >= MESH_SIZE / 50
+
+
+@pytest.fixture(scope="module")
+def demo_fidelity(freecad):
+    """The fidelity figures of the demo's last fold and of its Coarsen (core.fidelity)."""
+    from freecad.airbagfold.core.fidelity import fidelity_figures
+    from freecad.airbagfold.plan_runner import build_document
+    doc = freecad.newDocument("DemoFidelity")
+    try:
+        steps = build_document(load_plan(PAPER), doc, progress=lambda message: None)
+        return [fidelity_figures(api.layered_mesh(obj)) for obj in steps[-2:]]
+    finally:
+        freecad.closeDocument(doc.Name)
+
+
+@pytest.mark.xfail(strict=True, reason="demo at 10 mm, folded -> coarsened: fabric with an "
+                   "edge strained over 1 % 17.60 -> 17.64 %, stretched over 1 % 13.10 -> "
+                   "13.44 % (benchmarks/coarsen_benchmark.py): the re-mesh keeps strained "
+                   "fabric two rings around; three rings keep both shares but make 1.23 x "
+                   "the flat bag's element count, beyond the 1.2 x target")
+def test_coarsening_keeps_the_fold_fidelity(demo_fidelity):
+    folded, coarse = (f["fabric_area_share_percent"] for f in demo_fidelity)
+    assert coarse["over_1_percent"] <= folded["over_1_percent"]
+    assert coarse["stretched_over_1_percent"] <= folded["stretched_over_1_percent"]
+
+
+def test_coarsening_does_not_raise_the_largest_stretch(demo_fidelity):
+    folded, coarse = demo_fidelity
+    assert coarse["stretch_max_percent"] <= folded["stretch_max_percent"]
+
+
 def test_two_chord_folds_coarsen_to_the_count_target(tmp_path, freecad):
     """The demo folded with two chords per half turn and coarsened with BendRows 2: at most
     1.2 x the unfolded element count, and the deck keeps every guarantee."""

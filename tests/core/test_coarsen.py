@@ -278,3 +278,49 @@ def test_progress_hears_of_every_stage(folded_bag, coarse):
     assert "through Gmsh" in messages and "merging nodes" in messages
     assert "self-intersections" in messages
     assert np.array_equal(out.elements, coarse[0].elements)
+
+
+# draws of benchmarks/random_fold_pairs.py (seed 7): per fold (degrees, offset mm, width
+# mm, side, sense) of the fold line through the point `offset` from the bag's centre
+RANDOM_PAIRS = {
+    3: ((28.838, 11.254, 2.0, "left", "clockwise"), (92.68, -3.379, 2.0, "right", "anticlockwise")),
+    5: ((36.109, -13.046, 2.0, "left", "anticlockwise"),
+        (27.803, -23.24, 4.0, "right", "anticlockwise")),
+}
+
+
+@pytest.fixture(scope="module")
+def random_pairs():
+    """The flat bag's least time step and, per pair, the coarsened fold pair."""
+    from freecad.airbagfold.core.quality_limits import flat_time_step
+    pos, el = two_panels(30, 20, 300.0, 200.0, GAP)
+    bag = assemble_bag(pos, el, gap=GAP, size=10.0)
+    coarse = {}
+    for k, folds in RANDOM_PAIRS.items():
+        mesh = bag
+        for degrees, offset, width, side, sense in folds:
+            d = (np.cos(np.radians(degrees)), np.sin(np.radians(degrees)))
+            mesh = fold(mesh, FoldSpec((-d[1] * offset, d[0] * offset), d, width, side, sense))
+        coarse[k], _ = coarsen(mesh, CoarsenSpec(10.0), mesh_scripts=MESH_SCRIPTS)
+    return flat_time_step(bag), coarse
+
+
+@pytest.mark.parametrize("pair", [3, pytest.param(5, marks=pytest.mark.xfail(
+    strict=True, reason="added mass 0.378 % (benchmarks/random_fold_pairs.py --coarsen, pair "
+    "5; beyond 0.1 % in 14 of 29 pairs, largest 0.686 %): specks where the second bend "
+    "crosses the first, curved transient-bend elements the re-mesh keeps"))])
+def test_random_fold_pairs_run_at_the_flat_time_step(random_pairs, pair):
+    """Issue 18: mass scaling of a coarsened random fold pair to the flat bag's least time
+    step adds at most 0.1 % of its mass."""
+    from freecad.airbagfold.core.quality_limits import solver_readiness
+    dt_flat, coarse = random_pairs
+    assert solver_readiness(coarse[pair], dt_flat)["added_mass_percent"] <= 0.1
+
+
+@pytest.mark.xfail(strict=True, reason="8 elements below 0.2 mm on pair 3, least 0.03 mm "
+                   "(benchmarks/random_fold_pairs.py --coarsen: below 0.2 mm in 28 of 29 "
+                   "pairs): where the bends cross")
+def test_no_element_of_a_random_pair_below_a_fiftieth_of_the_size(random_pairs):
+    _, coarse = random_pairs
+    mesh = coarse[3]
+    assert min_char_length(mesh.positions, polygons(mesh)) >= 10.0 / 50
