@@ -77,8 +77,10 @@ def _facet_positions(mesh, facet, ref3, of):
     that holds it, or extrapolated from the one it is least outside of."""
     el = mesh.elements
     out = np.zeros((len(ref3), 3))
+    by_facet = np.argsort(facet, kind="stable")     # each facet's elements, a slice each
+    bounds = np.searchsorted(facet[by_facet], np.arange(int(facet.max()) + 2))
     for f in np.unique(of):
-        rows = el[facet == f]
+        rows = el[by_facet[bounds[f]:bounds[f + 1]]]
         tri = rows[:, 3] < 0
         corners = np.concatenate([rows[:, :3], rows[~tri][:, [0, 2, 3]]])
         a, b, c = (mesh.reference[corners[:, k], :2] for k in range(3))
