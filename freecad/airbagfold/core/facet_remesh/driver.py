@@ -123,7 +123,7 @@ def remesh_facets(mesh, size, mesh_scripts, short=SHORT_FACTOR, progress=None):
     length = characteristic_length(mesh.positions, mesh.elements)
     strain = np.abs(element_side_strains(mesh.positions, mesh.reference, mesh.elements))
     facet = refined_regions(mesh, planar_facets(mesh), length < short * size,
-                            strain.max(axis=1) > 0.01 * SHARE_LEVELS[0])
+                            strain.max(axis=1) > 0.01 * SHARE_LEVELS[0], size)
     if not (facet >= 0).any():
         return mesh.copy(), {"facets": 0, "strips": 0, "attempts": 0,
                              "input_node": np.arange(mesh.n_nodes),

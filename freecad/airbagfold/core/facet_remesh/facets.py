@@ -19,6 +19,7 @@ PLANE_TOL = 1e-4            # mm, a facet's nodes lie this close to its plane
 SHORT_RINGS = 1             # rings of nodes around a short element re-meshed with it
 STRAINED_RINGS = 2          # and kept around a strained one (three keep the demo's
                             # strained shares at 10 mm but make 1.23 x its flat count)
+LARGEST_SURFACE = 4000      # elements; Gmsh's Blossom took 14.8 s for one of 21,000
 
 
 def twin_half_edges(elements, n_nodes):
@@ -79,18 +80,32 @@ def ringed(mesh, mask, rings):
     return mask
 
 
-def refined_regions(mesh, facet, short, strained):
+def refined_regions(mesh, facet, short, strained, size):
     """Facet ids per element (-1: kept) of the refined regions: the elements of refined
     planar facets (`facet`, holding a `short` element) within SHORT_RINGS of a short one
     or beyond STRAINED_RINGS of a `strained` one (its strain over the fidelity share's
     least level), each connected piece of a facet's of two or more elements a facet of
     its own.  Strained fabric away from the refinement keeps its mesh: elements of the
-    target size made across it would carry its strain over more fabric."""
+    target size made across it would carry its strain over more fabric.  So does a piece
+    that would have more than LARGEST_SURFACE elements of `size` mm, away from the short
+    ones: Blossom's time grows much faster than a surface's elements."""
     refined = np.zeros(int(facet.max()) + 1, dtype=bool)
     refined[facet[short & (facet >= 0)]] = True
-    wanted = ringed(mesh, short & (facet >= 0), SHORT_RINGS) | ~ringed(mesh, strained,
-                                                                      STRAINED_RINGS)
-    label = np.where(wanted & (facet >= 0) & refined[np.maximum(facet, 0)], facet, -1)
+    in_refined = (facet >= 0) & refined[np.maximum(facet, 0)]
+    near = ringed(mesh, short & (facet >= 0), SHORT_RINGS)
+    wanted = in_refined & (near | ~ringed(mesh, strained, STRAINED_RINGS))
+    label = _pieces(mesh, np.where(wanted, facet, -1))
+    area = np.abs(element_vector_areas(mesh.reference, mesh.elements)[:, 2])
+    expected = np.bincount(label[label >= 0], weights=area[label >= 0]) / size ** 2
+    large = (label >= 0) & (expected[np.maximum(label, 0)] > LARGEST_SURFACE)
+    if large.any():
+        label = _pieces(mesh, np.where(wanted & (near | ~large), facet, -1))
+    return label
+
+
+def _pieces(mesh, label):
+    """The connected pieces (across shared sides) of the elements of each label, those of
+    two or more elements numbered from 0, -1 elsewhere."""
     el = mesh.elements
     _, owner, h1, h2 = twin_half_edges(el, mesh.n_nodes)
     e1, e2 = owner[h1], owner[h2]
