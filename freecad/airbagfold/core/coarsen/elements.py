@@ -95,10 +95,16 @@ def bad_elements(el, n_nodes):
     pairs, owner = directed_edges(el)
     lo, hi = np.minimum(pairs[:, 0], pairs[:, 1]), np.maximum(pairs[:, 0], pairs[:, 1])
     und = lo * np.int64(n_nodes) + hi
-    _, inv_u, cnt_u = np.unique(und, return_inverse=True, return_counts=True)
-    _, inv_d, cnt_d = np.unique(pairs[:, 0] * np.int64(n_nodes) + pairs[:, 1],
-                                return_inverse=True, return_counts=True)
-    bad_half = (cnt_u[inv_u] != 2) | (cnt_d[inv_d] > 1)
+    # one sort: an edge is good when its run holds two half-edges running opposite ways
+    order = np.argsort(und, kind="stable")
+    key = und[order]
+    starts = np.flatnonzero(np.concatenate([[True], key[1:] != key[:-1]]))
+    count = np.diff(np.append(starts, len(key)))
+    run = np.repeat(np.arange(len(starts)), count)
+    tail = pairs[order, 0]
+    good_run = count == 2
+    pair_start = starts[good_run]
+    good_run[good_run] = tail[pair_start] != tail[pair_start + 1]
     bad = np.zeros(len(el), dtype=bool)
-    bad[owner[bad_half]] = True
+    bad[owner[order[~good_run[run]]]] = True
     return bad

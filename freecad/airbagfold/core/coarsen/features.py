@@ -39,20 +39,27 @@ def feature_lines(elements, group, n_nodes):
     pairs, owner = directed_edges(elements)
     lo, hi = np.minimum(pairs[:, 0], pairs[:, 1]), np.maximum(pairs[:, 0], pairs[:, 1])
     key = lo * np.int64(n_nodes) + hi
-    uniq, inverse, counts = np.unique(key, return_inverse=True, return_counts=True)
-    gmin = np.full(len(uniq), np.iinfo(np.int64).max)
-    gmax = np.full(len(uniq), -1)
-    np.minimum.at(gmin, inverse, group[owner])
-    np.maximum.at(gmax, inverse, group[owner])
-    feature = (gmin != gmax) | (counts != 2)
+    # one sort, then reductions over its runs (ufunc.at is far slower)
+    order = np.argsort(key, kind="stable")
+    sorted_key, sorted_group = key[order], group[owner[order]]
+    starts = np.flatnonzero(np.concatenate([[True], sorted_key[1:] != sorted_key[:-1]]))
+    uniq = sorted_key[starts]
+    counts = np.diff(np.append(starts, len(key)))
+    feature = ((np.minimum.reduceat(sorted_group, starts)
+                != np.maximum.reduceat(sorted_group, starts)) | (counts != 2))
     ea, eb = uniq // n_nodes, uniq % n_nodes
     degree = np.bincount(ea[feature], minlength=n_nodes) + np.bincount(eb[feature],
                                                                        minlength=n_nodes)
-    bits = np.zeros(n_nodes, dtype=np.int64)
+    # per node, the bit of every group among its elements
     valid = elements >= 0
-    for col in range(4):
-        ok = valid[:, col]
-        np.bitwise_or.at(bits, elements[ok, col], np.int64(1) << (group[ok] % 63))
+    node = elements[valid]
+    bit = np.broadcast_to((np.int64(1) << (group % 63))[:, None], elements.shape)[valid]
+    by_node = np.argsort(node, kind="stable")
+    node, bit = node[by_node], bit[by_node]
+    first = np.flatnonzero(np.concatenate([[True], node[1:] != node[:-1]]))
+    bits = np.zeros(n_nodes, dtype=np.int64)
+    if len(node):
+        bits[node[first]] = np.bitwise_or.reduceat(bit, first)
     return FeatureLines(degree, bits, uniq[feature], n_nodes)
 
 

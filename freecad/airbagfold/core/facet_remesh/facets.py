@@ -89,12 +89,14 @@ def refined_regions(mesh, facet, short, strained, size):
     target size made across it would carry its strain over more fabric.  So does a piece
     that would have more than LARGEST_SURFACE elements of `size` mm, away from the short
     ones: Blossom's time grows much faster than a surface's elements."""
-    refined = np.zeros(int(facet.max()) + 1, dtype=bool)
+    refined = np.zeros(max(int(facet.max()), 0) + 1, dtype=bool)
     refined[facet[short & (facet >= 0)]] = True
     in_refined = (facet >= 0) & refined[np.maximum(facet, 0)]
     near = ringed(mesh, short & (facet >= 0), SHORT_RINGS)
     wanted = in_refined & (near | ~ringed(mesh, strained, STRAINED_RINGS))
     label = _pieces(mesh, np.where(wanted, facet, -1))
+    if not (label >= 0).any():
+        return label
     area = np.abs(element_vector_areas(mesh.reference, mesh.elements)[:, 2])
     expected = np.bincount(label[label >= 0], weights=area[label >= 0]) / size ** 2
     large = (label >= 0) & (expected[np.maximum(label, 0)] > LARGEST_SURFACE)
