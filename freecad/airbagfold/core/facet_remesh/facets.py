@@ -16,6 +16,10 @@ from ..topology import directed_edges, edge_incidence
 
 FACET_ANGLE_DEG = 1e-3      # elements joined across an edge this flat are one facet
 PLANE_TOL = 1e-4            # mm, a facet's nodes lie this close to its plane
+SHORT_RINGS = 1             # rings of nodes around a short element re-meshed with it
+STRAINED_RINGS = 2          # and kept around a strained one (three keep the demo's
+                            # strained shares at 10 mm but make 1.23 x its flat count)
+LARGEST_SURFACE = 4000      # elements; Gmsh's Blossom took 14.8 s for one of 21,000
 
 
 def twin_half_edges(elements, n_nodes):
@@ -64,6 +68,58 @@ def planar_facets(mesh):
     member = label >= 0
     label[member] = np.unique(label[member], return_inverse=True)[1]
     return label
+
+
+def ringed(mesh, mask, rings):
+    """The elements within `rings` rings of nodes of the `mask` ones."""
+    corners = np.where(mesh.elements >= 0, mesh.elements, mesh.elements[:, :1])
+    for _ in range(rings):
+        node = np.zeros(mesh.n_nodes, dtype=bool)
+        node[corners[mask].ravel()] = True
+        mask = node[corners].any(axis=1)
+    return mask
+
+
+def refined_regions(mesh, facet, short, strained, size):
+    """Facet ids per element (-1: kept) of the refined regions: the elements of refined
+    planar facets (`facet`, holding a `short` element) within SHORT_RINGS of a short one
+    or beyond STRAINED_RINGS of a `strained` one (its strain over the fidelity share's
+    least level), each connected piece of a facet's of two or more elements a facet of
+    its own.  Strained fabric away from the refinement keeps its mesh: elements of the
+    target size made across it would carry its strain over more fabric.  So does a piece
+    that would have more than LARGEST_SURFACE elements of `size` mm, away from the short
+    ones: Blossom's time grows much faster than a surface's elements."""
+    refined = np.zeros(max(int(facet.max()), 0) + 1, dtype=bool)
+    refined[facet[short & (facet >= 0)]] = True
+    in_refined = (facet >= 0) & refined[np.maximum(facet, 0)]
+    near = ringed(mesh, short & (facet >= 0), SHORT_RINGS)
+    wanted = in_refined & (near | ~ringed(mesh, strained, STRAINED_RINGS))
+    label = _pieces(mesh, np.where(wanted, facet, -1))
+    if not (label >= 0).any():
+        return label
+    area = np.abs(element_vector_areas(mesh.reference, mesh.elements)[:, 2])
+    expected = np.bincount(label[label >= 0], weights=area[label >= 0]) / size ** 2
+    large = (label >= 0) & (expected[np.maximum(label, 0)] > LARGEST_SURFACE)
+    if large.any():
+        label = _pieces(mesh, np.where(wanted & (near | ~large), facet, -1))
+    return label
+
+
+def _pieces(mesh, label):
+    """The connected pieces (across shared sides) of the elements of each label, those of
+    two or more elements numbered from 0, -1 elsewhere."""
+    el = mesh.elements
+    _, owner, h1, h2 = twin_half_edges(el, mesh.n_nodes)
+    e1, e2 = owner[h1], owner[h2]
+    join = (label[e1] == label[e2]) & (label[e1] >= 0)
+    m = len(el)
+    graph = coo_matrix((np.ones(join.sum()), (e1[join], e2[join])), shape=(m, m))
+    _, piece = connected_components(graph, directed=False)
+    count = np.bincount(piece, minlength=m)
+    member = (label >= 0) & (count[piece] >= 2)
+    out = np.full(m, -1, dtype=np.int64)
+    out[member] = np.unique(piece[member], return_inverse=True)[1]
+    return out
 
 
 @dataclass(frozen=True)
