@@ -1,37 +1,88 @@
-"""The inflated-volume measure on real Gmsh meshes of a coarse disc: converged, the same
-volume for the same rest lengths, less volume for shorter (compressed) fabric."""
+"""The inflated-volume measure on real Gmsh meshes of the paper's 640 mm disc: the paper's
+volume, converged within the spec's tolerance (the residual reported is the one at the
+positions returned), exactly 1 for an unfolded bag, less volume for shorter (compressed)
+fabric, a volume that has settled long before the tolerance."""
 import numpy as np
 import pytest
 
 from freecad.airbagfold.core.fold import FoldSpec, fold
 from freecad.airbagfold.core.inflation import InflationSpec, inflate, inflated_volume_ratio
+from freecad.airbagfold.core.inflation_energy import InflationEnergy
 from freecad.airbagfold.core.topology import unique_edges
 
+PAPER_LITRES = 48.8       # the paper's unfolded 640 mm disc, inflated
 
-@pytest.fixture(scope="module")
-def coarse_disc(freecad):
+
+def disc_mesh(freecad, size):
     from freecad.airbagfold import api
-    doc = freecad.newDocument("InflationDisc")
+    doc = freecad.newDocument(f"InflationDisc{size}")
     try:
-        mesh = api.add_bag_mesh(api.add_bag(api.disc_outline(640, doc=doc)), size=40)
+        mesh = api.add_bag_mesh(api.add_bag(api.disc_outline(640, doc=doc)), size=size)
         doc.recompute()
         return api.layered_mesh(mesh)
     finally:
         freecad.closeDocument(doc.Name)
 
 
-def test_the_flat_disc_inflates_to_a_converged_pillow(coarse_disc):
-    figures = inflated_volume_ratio(coarse_disc)
-    assert figures["ratio"] == pytest.approx(1.0, abs=1e-9)     # nothing folded
-    assert max(figures["residuals"]) <= InflationSpec().tolerance
-    # an inflated pillow of two 640 mm discs: tens of litres (the paper: 48.8 L)
-    assert 35.0 < figures["reference_litres"] < 60.0
+@pytest.fixture(scope="module")
+def coarse_disc(freecad):
+    return disc_mesh(freecad, 40)
+
+
+@pytest.fixture(scope="module")
+def disc(freecad):
+    return disc_mesh(freecad, 20)
+
+
+def reference_lengths(mesh):
+    edges, _ = unique_edges(mesh.elements, mesh.n_nodes)
+    return edges, np.linalg.norm(mesh.reference[edges[:, 0]] - mesh.reference[edges[:, 1]],
+                                 axis=1)
+
+
+def test_the_flat_disc_inflates_to_the_papers_volume(disc):
+    spec = InflationSpec()
+    figures = inflated_volume_ratio(disc, spec)
+    assert figures["ratio"] == 1.0                               # nothing folded
+    assert max(figures["residuals"]) <= spec.tolerance
+    assert 0 < figures["steps"][0] < spec.max_steps
+    # 20 mm elements hold a little less than the 10 mm ones the pressure is set for
+    assert figures["reference_litres"] == pytest.approx(PAPER_LITRES, rel=0.02)
+
+
+def test_the_residual_reported_is_the_one_at_the_positions_returned(coarse_disc):
+    edges, rest = reference_lengths(coarse_disc)
+    spec = InflationSpec()
+    volume, residual, steps, x = inflate(coarse_disc, rest, spec)
+    bag = InflationEnergy(coarse_disc.elements, coarse_disc.n_nodes, edges, rest,
+                          spec.membrane_stiffness, spec.pressure)
+    _, grad, volume_grad, _, _ = bag.derivatives(x)
+    assert residual == pytest.approx(
+        np.linalg.norm(grad) / (spec.pressure * np.linalg.norm(volume_grad)), rel=1e-9)
+    assert residual <= spec.tolerance
+    assert volume == pytest.approx(bag.volume(x), rel=1e-12)
+
+
+def test_a_solve_cut_short_says_so(coarse_disc):
+    _, rest = reference_lengths(coarse_disc)
+    spec = InflationSpec(max_steps=2)
+    _, residual, steps, _ = inflate(coarse_disc, rest, spec)
+    assert steps == 2
+    assert residual > spec.tolerance
+
+
+def test_the_volume_has_settled_long_before_the_tolerance(disc):
+    """Why the tolerance is safe for the volume: stopped at a residual of 1e-2, the volume
+    is already within 1e-4 of the one at 1e-6."""
+    _, rest = reference_lengths(disc)
+    tight, r_tight, _, _ = inflate(disc, rest, InflationSpec())
+    loose, r_loose, _, _ = inflate(disc, rest, InflationSpec(tolerance=1e-2))
+    assert r_tight <= 1e-6 and r_loose <= 1e-2
+    assert loose == pytest.approx(tight, rel=1e-4)
 
 
 def test_shorter_fabric_holds_less_volume(coarse_disc):
-    edges, _ = unique_edges(coarse_disc.elements, coarse_disc.n_nodes)
-    rest = np.linalg.norm(coarse_disc.reference[edges[:, 0]] -
-                          coarse_disc.reference[edges[:, 1]], axis=1)
+    _, rest = reference_lengths(coarse_disc)
     full, r_full, _, _ = inflate(coarse_disc, rest)
     short, r_short, _, _ = inflate(coarse_disc, 0.97 * rest)
     assert max(r_full, r_short) <= InflationSpec().tolerance
