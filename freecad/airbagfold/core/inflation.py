@@ -33,6 +33,7 @@ CG_ITERATIONS = 30        # at most, per Newton step
 REFACTOR_AFTER = 10       # conjugate-gradient iterations past which the next step factors anew
 ARMIJO = 1e-4             # the share of the slope a step's energy must fall by
 ROUNDOFF = 1e-12          # relative: energy changes below it are rounding, not a rise
+FIRST_SHIFT = 1e-3        # a solve's first factorisation: its Hessian is seldom positive definite
 
 
 @dataclass(frozen=True)
@@ -90,7 +91,7 @@ def inflate(mesh, rest_lengths, spec=InflationSpec(), start=None):
                           spec.membrane_stiffness, spec.pressure)
     x = _pillow(mesh) if start is None else start.copy()
     energy, grad, volume_grad, hessian, positive = bag.derivatives(x)
-    factor, relative_shift = None, 0.0
+    factor, relative_shift = None, FIRST_SHIFT
     for step in range(spec.max_steps + 1):
         residual = _relative_residual(grad, volume_grad, spec.pressure)
         if residual <= spec.tolerance or step == spec.max_steps:

@@ -14,8 +14,11 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.linalg import splu
 
+from .errors import AirbagFoldError
+
 SLACK_SHARE = 0.01        # a slack edge's stiffness, of a taut one's
-MIN_SHIFT = 1e-10         # the least shift tried once an unshifted factorisation fails
+MIN_SHIFT = 1e-10         # the least relative shift: rigid motions make the Hessian singular
+MAX_SHIFT = 1e6           # beyond it the Hessian is not a number (a degenerate mesh)
 
 # The six off-diagonal entries (r, s) of a 3 x 3 block, the component t of the third
 # corner in each and its sign: d2V / dx_i,r dx_j,s = eps_rst x_k,t / 6 for each cyclic
@@ -173,14 +176,13 @@ class InflationEnergy:
 
 class PositiveFactor:
     """A symmetric (LDL^T-like) factorisation of `matrix_of(shift)`, positive definite:
-    the shift, `relative_shift` x `scale`, grown tenfold until every pivot is positive."""
+    the shift, `relative_shift` (at least MIN_SHIFT) x `scale`, grown tenfold until every
+    pivot is positive."""
 
     def __init__(self, matrix_of, scale, relative_shift):
-        self.relative_shift = relative_shift
-        self.factorisations = 0
+        self.relative_shift = max(relative_shift, MIN_SHIFT)
         while True:
             self.shift = self.relative_shift * scale
-            self.factorisations += 1
             try:
                 self.lu = splu(matrix_of(self.shift), **_SPLU_SYMMETRIC)
                 if (np.array_equal(self.lu.perm_r, self.lu.perm_c)
@@ -188,7 +190,10 @@ class PositiveFactor:
                     return
             except RuntimeError:                       # an exactly zero pivot
                 pass
-            self.relative_shift = max(10.0 * self.relative_shift, MIN_SHIFT)
+            self.relative_shift *= 10.0
+            if self.relative_shift > MAX_SHIFT:
+                raise AirbagFoldError("the inflation's Hessian has no positive-definite "
+                                      "shift: is the mesh degenerate?")
 
     def solve(self, v):
         return self.lu.solve(v)
