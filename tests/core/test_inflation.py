@@ -102,9 +102,9 @@ def test_a_folded_disc_keeps_nearly_all_its_volume(coarse_disc):
     assert 0.95 < figures["ratio"] < 1.05
 
 
-@pytest.mark.xfail(strict=True, reason="issue 17: the 10 mm disc folded once (8,823 elements) "
-                   "takes 16.8 s of CPU for both solves (19 and 9 Newton steps; each "
-                   "factorisation of its 27k x 27k Hessian about 0.5 s of SuperLU)")
+@pytest.mark.xfail(strict=True, reason="issue 17: the 10 mm disc folded once (8,824 elements) "
+                   "takes 18.0 s of CPU (9.2 s wall clock) for both solves, 20 and 9 Newton "
+                   "steps, each factorisation of its 26k x 26k Hessian about half a second")
 def test_the_measure_takes_seconds_at_10k_elements(freecad):
     folded = fold_once(disc_mesh(freecad, 10))
     started = time.process_time()
