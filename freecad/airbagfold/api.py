@@ -290,9 +290,9 @@ def solver_readiness(obj, limits=ResultLimits()):
 def inflated_volume(obj, pressure=INFLATION["pressure"].default):
     """The paper's inflated-volume measure of the object's mesh (core/inflation.py): its bag
     inflated by `pressure` MPa with rest lengths from the reference and from the mesh; a
-    dict of both volumes (litres), their ratio, the solves' residuals and steps (judge the
-    residuals: a folded mesh may stop short of InflationSpec.tolerance). Minutes at 10k
-    elements."""
+    dict of both volumes (litres), their ratio, the solves' residuals and steps (a residual
+    above InflationSpec.tolerance means the solve stopped short). Half a minute at 10k
+    elements (benchmarks/inflation_benchmark.py)."""
     require_valid(obj)
     spec = InflationSpec(pressure=INFLATION["pressure"].check(pressure))
     return inflated_volume_ratio(layered_mesh(obj), spec)

@@ -49,12 +49,12 @@ def _target(figure, limit, measured):
                              f"deck (coarsened; PyPI Gmsh mesh) measures {measured}")
 
 
-@_target("fabric with an edge |e| > 5 %", "1 % of the area", "6.8 %")
+@_target("fabric with an edge |e| > 5 %", "1 % of the area", "6.9 %")
 def test_little_fabric_strained_over_5_percent(demo):
     assert demo[1]["share_over_5"] <= 1.0
 
 
-@_target("fabric with an edge |e| > 1 %", "15 % of the area", "20.6 %")
+@_target("fabric with an edge |e| > 1 %", "15 % of the area", "17.6 %")
 def test_most_fabric_strained_under_1_percent(demo):
     assert demo[1]["share_over_1"] <= 15.0
 
@@ -82,7 +82,7 @@ def test_rim_stretched_at_most_10_percent(demo):
     assert demo[1]["rim_stretch_max"] <= 10.0
 
 
-@_target("99th percentile of |e| over all edges", "5 %", "30.9 %")
+@_target("99th percentile of |e| over all edges", "5 %", "30.5 %")
 def test_strain_p99_at_most_5_percent(demo):
     assert demo[1]["abs_p99"] <= 5.0
 
