@@ -26,7 +26,8 @@ def demo_input(folder, size):
     from freecad.airbagfold.adapters.freecad_env import ensure_freecad
     FreeCAD = ensure_freecad()
     from femmesh.gmshtools import GmshTools
-    from freecad.airbagfold import api, gmsh_mesher
+    from freecad.airbagfold import api
+    from freecad.airbagfold.adapters import gmsh_mesher
     doc = FreeCAD.newDocument("GmshBenchmark")
     try:
         bag = api.add_bag(api.disc_outline(640, doc=doc), gap=0.4)
@@ -83,7 +84,7 @@ def main():
     args = parser.parse_args()
     if args.runs < 1:
         parser.error("--runs must be at least 1")
-    from freecad.airbagfold import gmsh_mesher
+    from freecad.airbagfold.adapters import gmsh_mesher
     from freecad.airbagfold.meshing import gmsh_process
     folder = tempfile.mkdtemp(prefix="airbagfold-gmsh-benchmark-")
     try:

@@ -2,7 +2,7 @@
 
 Layers, each importing only from those before it (tests/core/test_layers.py): core (pure
 numpy), io (solver decks, pictures), meshing (Gmsh runs), adapters (FreeCAD shapes,
-sketches, FEM meshes; and gmsh_mesher.py), features (App-side proxies), gui (commands,
+sketches, FEM meshes, FEM's Gmsh run for the BagMesh), features (App-side proxies), gui (commands,
 panels, view providers; init_gui.py), then api.py and export.py (the console API, File >
 Export) and batch (plans, the command line; selftest.py). This package file imports
 neither FreeCAD nor Qt: ``freecad.airbagfold.core`` and ``freecad.airbagfold.io`` run in

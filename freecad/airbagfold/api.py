@@ -35,7 +35,7 @@ from .core.check import CheckSpec, check_mesh
 from .core import quality_limits
 from .core.inflation import InflationSpec, inflated_volume_ratio
 from .core.quality_limits import ResultLimits
-from .gmsh_mesher import gmsh_source_property
+from .adapters.gmsh_mesher import gmsh_source_property
 from .io import formats as export_formats
 
 if FreeCAD.GuiUp:

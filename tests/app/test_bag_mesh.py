@@ -9,6 +9,7 @@ import pytest
 from freecad.airbagfold import api
 from freecad.airbagfold.core.errors import AirbagFoldError
 from freecad.airbagfold.batch.plan_runner import run_plan
+from freecad.airbagfold.features.base import LayeredMeshStore
 from persistence import assert_reopens_identical
 from independent import (characteristic_length, edge_check, polygon_area, polygon_of,
                          read_deck, signed_volume)
@@ -175,7 +176,7 @@ def test_a_gmsh_that_writes_no_mesh_is_named_and_tried_again(doc, freecad, tmp_p
     """A Gmsh that dies without a mesh (as Debian's 4.8.4 does now and then, at random) is
     tried GMSH_ATTEMPTS times, then the BagMesh goes into error naming it, its Bag is
     untouched, and with a working Gmsh the same document meshes."""
-    from freecad.airbagfold.gmsh_mesher import GMSH_ATTEMPTS
+    from freecad.airbagfold.adapters.gmsh_mesher import GMSH_ATTEMPTS
     runs = tmp_path / "runs"
     crashing = tmp_path / "gmsh"
     crashing.write_text(f"#!/bin/sh\necho run >> {runs}\nexit 139\n")
@@ -225,3 +226,15 @@ def test_the_element_estimate_that_guards_gmsh_is_close(doc, elements):
     estimate = estimated_elements(bag.Shape.Area, bag.Outline.Shape.Length, 8.0, elements)
     assert abs(estimate - mesh.ElementCount) < 0.15 * mesh.ElementCount, (estimate,
                                                                           mesh.ElementCount)
+
+
+def test_closing_a_document_drops_its_meshes_from_memory(freecad):
+    """The layered meshes kept in memory for speed leave with their document (and with a
+    deleted object), so a long session does not keep every mesh it ever made."""
+    doc = freecad.newDocument("CacheClose")
+    mesh = api.add_bag_mesh(api.add_bag(api.disc_outline(200, doc=doc)), size=20)
+    doc.recompute()
+    assert api.layered_mesh(mesh).n_elements > 0
+    assert "CacheClose" in LayeredMeshStore.cached_documents()
+    freecad.closeDocument("CacheClose")
+    assert "CacheClose" not in LayeredMeshStore.cached_documents()

@@ -13,7 +13,6 @@ PACKAGE_DIR = os.path.join(REPO, *PACKAGE.split("."))
 LAYERS = ["core", "io", "meshing", "adapters", "features", "gui", "api", "batch"]
 # The package root's modules, by layer (a subpackage is the layer it is named after).
 ROOT_MODULES = {"": "core",                 # the package's __init__: paths and the version
-                "gmsh_mesher": "adapters",  # FEM's Gmsh run for the BagMesh
                 "init_gui": "gui",          # the workbench, registered at GUI start-up
                 "api": "api", "export": "api",
                 "cli": "batch", "selftest": "batch"}

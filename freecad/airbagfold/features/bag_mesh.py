@@ -4,7 +4,7 @@ The object is FEM's own Gmsh mesh object (so FEM's view provider shows it and it
 settings stay available) driven by this proxy: ElementSize and ElementType set the Gmsh
 run; the result is the closed layered mesh, kept both as the FemMesh and as layered data.
 """
-from .. import gmsh_mesher
+from ..adapters import gmsh_mesher
 from ..core.bag_assembly import assemble_bag
 from ..core.errors import AirbagFoldError
 from ..core.geometry import element_areas

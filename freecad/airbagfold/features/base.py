@@ -107,7 +107,7 @@ class LayeredMeshStore:
             if os.path.exists(path):
                 os.unlink(path)
             os.rmdir(folder)
-        _cache[obj.Document.Name, obj.Name] = (cls._key(obj), mesh)
+        _remember(obj, cls._key(obj), mesh)
 
     @classmethod
     def _key(cls, obj):
@@ -127,11 +127,36 @@ class LayeredMeshStore:
         if not key[0] or key[1] is None:
             return None
         mesh = LayeredMesh.load(key[0])
-        _cache[obj.Document.Name, obj.Name] = (key, mesh)
+        _remember(obj, key, mesh)
         return mesh
+
+    @staticmethod
+    def cached_documents():
+        """Names of the documents whose meshes the cache holds."""
+        return {document for document, _ in _cache}
+
+
+class _ForgetClosed:
+    """A document observer: a closed document's meshes (and a deleted object's) leave the
+    cache, which would otherwise keep every mesh of the session in memory."""
+
+    def slotDeletedDocument(self, doc):
+        for key in [key for key in _cache if key[0] == doc.Name]:
+            del _cache[key]
+
+    def slotDeletedObject(self, obj):
+        _cache.pop((obj.Document.Name, obj.Name), None)
 
 
 _cache = {}
+_observer = []          # the one _ForgetClosed, added to FreeCAD with the first mesh
+
+
+def _remember(obj, key, mesh):
+    if not _observer:
+        _observer.append(_ForgetClosed())
+        FreeCAD.addDocumentObserver(_observer[0])
+    _cache[obj.Document.Name, obj.Name] = (key, mesh)
 
 
 def is_mesh_feature(obj):

@@ -7,7 +7,7 @@ state with the reason; its Base is untouched.
 """
 import time
 
-from .. import gmsh_mesher
+from ..adapters import gmsh_mesher
 from ..core.coarsen import CoarsenSpec, coarsen
 from ..core.errors import AirbagFoldError
 from ..core.layered_mesh import KIND_RIM

@@ -6,8 +6,8 @@ import tempfile
 
 import FreeCAD
 
-from .core.errors import AirbagFoldError
-from .meshing import gmsh_process
+from ..core.errors import AirbagFoldError
+from ..meshing import gmsh_process
 
 
 def gmsh_source_property(gmsh_obj):
