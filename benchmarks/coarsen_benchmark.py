@@ -33,7 +33,7 @@ from fold_benchmark import PAPER_FOLDS, child_row  # noqa: E402
 
 def mesh_bag(size, path):
     """The demo's flat bag at `size` mm, without the element limit (2.2 mm is above it)."""
-    from freecad.airbagfold.freecad_env import ensure_freecad
+    from freecad.airbagfold.adapters.freecad_env import ensure_freecad
     FreeCAD = ensure_freecad()
     from freecad.airbagfold import api
     doc = FreeCAD.newDocument("bench")

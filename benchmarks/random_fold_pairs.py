@@ -56,7 +56,7 @@ def main():
         parser.error(f"--folds and --pairs must be at least 1, got {args.folds} and "
                      f"{args.pairs}")
     if args.coarsen:
-        from freecad.airbagfold.freecad_env import ensure_freecad
+        from freecad.airbagfold.adapters.freecad_env import ensure_freecad
         ensure_freecad()     # FreeCAD's AdditionalPythonPackages: PyPI's Gmsh is there
     pos, el = two_panels(30, 20, 300.0, 200.0, 0.4)
     bag = assemble_bag(pos, el, gap=0.4, size=10.0)

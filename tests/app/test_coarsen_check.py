@@ -137,7 +137,7 @@ def test_no_coarse_element_below_a_fiftieth_of_the_size(coarse_run):
 def demo_fidelity(freecad):
     """The fidelity figures of the demo's last fold and of its Coarsen (core.fidelity)."""
     from freecad.airbagfold.core.fidelity import fidelity_figures
-    from freecad.airbagfold.plan_runner import build_document
+    from freecad.airbagfold.batch.plan_runner import build_document
     doc = freecad.newDocument("DemoFidelity")
     try:
         steps = build_document(load_plan(PAPER), doc, progress=lambda message: None)
