@@ -37,7 +37,7 @@ def mesh_bag(size, path):
     FreeCAD = ensure_freecad()
     from freecad.airbagfold import api
     doc = FreeCAD.newDocument("bench")
-    mesh = api.make_bag_mesh(api.make_bag(api.disc_outline(640, doc=doc), gap=0.4), size=size,
+    mesh = api.add_bag_mesh(api.add_bag(api.disc_outline(640, doc=doc), gap=0.4), size=size,
                              max_elements=0)
     doc.recompute()
     api.layered_mesh(mesh).save(path)
