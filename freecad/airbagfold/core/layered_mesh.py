@@ -5,11 +5,12 @@ the unfolded bag; folds never change it).  Elements are 3- or 4-node shells stor
 (m, 4) index array; a triangle has -1 in its fourth column.  Each element belongs to a part
 (bottom panel, top panel, rim) and has a kind (flat layer or one of the connector kinds).
 """
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from .errors import AirbagFoldError
+from .mesh_ids import MeshIds
 
 # Parts: which piece of fabric an element belongs to.  Values are stored in files; keep them.
 PART_BOTTOM = 1
@@ -45,6 +46,7 @@ def kind_family(kind):
     return np.where(family == KIND_TRANSIENT, KIND_FLAT, family).astype(kind.dtype)
 
 FORMAT_VERSION = 1
+FORMAT_VERSION_WITH_IDS = 2     # a mesh that carries the ids of an imported mesh
 
 
 @dataclass(eq=False)
@@ -54,6 +56,7 @@ class LayeredMesh:
     elements: np.ndarray    # (m, 4) int64 node indices, -1 in column 3 for triangles
     part: np.ndarray        # (m,) int8, PART_*
     kind: np.ndarray        # (m,) int8, KIND_*
+    ids: MeshIds = None     # node, element and part ids of an imported mesh; None: by index
 
     def __post_init__(self):
         self.positions = np.ascontiguousarray(self.positions, dtype=np.float64)
@@ -76,6 +79,8 @@ class LayeredMesh:
             first3 = self.elements[:, :3]
             if first3.min() < 0 or self.elements.max() >= n or self.elements[:, 3].min() < -1:
                 raise AirbagFoldError("element node index out of range")
+        if self.ids is not None:
+            self.ids.check(n, m)
 
     @property
     def n_nodes(self):
@@ -97,28 +102,44 @@ class LayeredMesh:
         nodes = np.flatnonzero(used)
         local = -np.ones(self.n_nodes, dtype=np.int64)
         local[nodes] = np.arange(len(nodes))
+        ids = None
+        if self.ids is not None:
+            ids = replace(self.ids, node=self.ids.node[nodes],
+                          element=self.ids.element[element_mask],
+                          part=self.ids.part[element_mask])
         sub = LayeredMesh(self.positions[nodes], self.reference[nodes],
                           np.where(el >= 0, local[np.maximum(el, 0)], -1),
-                          self.part[element_mask], self.kind[element_mask])
+                          self.part[element_mask], self.kind[element_mask], ids)
         return sub, nodes
 
     def copy(self):
+        ids = None
+        if self.ids is not None:
+            ids = replace(self.ids, node=self.ids.node.copy(),
+                          element=self.ids.element.copy(), part=self.ids.part.copy())
         return LayeredMesh(self.positions.copy(), self.reference.copy(), self.elements.copy(),
-                           self.part.copy(), self.kind.copy())
+                           self.part.copy(), self.kind.copy(), ids)
+
+    def with_ids(self, ids):
+        """The same mesh (arrays shared) with `ids` (a MeshIds, or None)."""
+        return LayeredMesh(self.positions, self.reference, self.elements, self.part,
+                           self.kind, ids)
 
     def save(self, path_or_file):
         """Write the mesh as a compressed .npz (what the document stores)."""
-        np.savez_compressed(path_or_file, format_version=np.int64(FORMAT_VERSION),
+        extra = {} if self.ids is None else self.ids.arrays()
+        version = FORMAT_VERSION if self.ids is None else FORMAT_VERSION_WITH_IDS
+        np.savez_compressed(path_or_file, format_version=np.int64(version),
                             positions=self.positions, reference=self.reference,
-                            elements=self.elements, part=self.part, kind=self.kind)
+                            elements=self.elements, part=self.part, kind=self.kind, **extra)
 
     @classmethod
     def load(cls, path_or_file):
         with np.load(path_or_file) as data:
             version = int(data["format_version"])
-            if version > FORMAT_VERSION:
+            if version > FORMAT_VERSION_WITH_IDS:
                 raise AirbagFoldError(
                     f"layered mesh format {version} is newer than this Airbag Fold reads "
-                    f"({FORMAT_VERSION}); update the workbench")
+                    f"({FORMAT_VERSION_WITH_IDS}); update the workbench")
             return cls(data["positions"], data["reference"], data["elements"],
-                       data["part"], data["kind"])
+                       data["part"], data["kind"], MeshIds.from_arrays(data))

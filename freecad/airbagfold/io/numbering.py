@@ -2,7 +2,8 @@
 
 Node i of the mesh gets id i + 1 + node_offset, element j id j + 1 + element_offset and
 part code p id p + part_offset, in every format, so that decks of one bag written for
-different solvers agree.
+different solvers agree.  A mesh that carries the ids of an imported mesh (mesh.ids,
+core/mesh_ids.py) is written with those ids instead, the offsets added to them.
 """
 from dataclasses import dataclass
 
@@ -23,6 +24,7 @@ class NumberedMesh:
     part_ids: np.ndarray     # (m,) part id of each element
     parts: list              # [(part id, name)] of the parts that have elements, by id
     options: object          # the ExportOptions
+    local: np.ndarray = None  # (m, 4) node indices of `connectivity` (n3 repeated alike)
 
     @property
     def n_nodes(self):
@@ -65,8 +67,7 @@ class NumberedMesh:
 
     def nodes_of_part(self, pid):
         """Indices of the nodes used by the elements of part `pid` (ascending)."""
-        conn = self.connectivity[self.part_ids == pid] - 1 - self.options.node_offset
-        return np.unique(conn)
+        return np.unique(self.local[self.part_ids == pid])
 
 
 def number(mesh, options):
@@ -74,16 +75,24 @@ def number(mesh, options):
     check_finite(mesh.positions, "a node position")
     check_finite(mesh.reference, "a node reference position")
     n, m = mesh.n_nodes, mesh.n_elements
-    node_ids = np.arange(1, n + 1, dtype=np.int64) + options.node_offset
-    element_ids = np.arange(1, m + 1, dtype=np.int64) + options.element_offset
     tri = mesh.is_triangle
-    conn = mesh.elements.copy()
-    conn[tri, 3] = conn[tri, 2]
-    conn = conn + 1 + options.node_offset
-    codes = mesh.part.astype(np.int64)
-    part_ids = codes + options.part_offset
-    parts = [(int(code) + options.part_offset, PART_NAMES.get(int(code), f"part {code}"))
-             for code in np.unique(codes)]
+    local = mesh.elements.copy()
+    local[tri, 3] = local[tri, 2]
+    if mesh.ids is None:
+        node_ids = np.arange(1, n + 1, dtype=np.int64) + options.node_offset
+        element_ids = np.arange(1, m + 1, dtype=np.int64) + options.element_offset
+        codes = mesh.part.astype(np.int64)
+        part_ids = codes + options.part_offset
+        parts = [(int(code) + options.part_offset, PART_NAMES.get(int(code), f"part {code}"))
+                 for code in np.unique(codes)]
+    else:
+        ids = mesh.ids
+        node_ids = ids.node + options.node_offset
+        element_ids = ids.element + options.element_offset
+        part_ids = ids.part + options.part_offset
+        parts = [(int(pid) + options.part_offset, ids.name_of(pid))
+                 for pid in np.unique(ids.part)]
+    conn = node_ids[local]
     scale = options.length_factor
     return NumberedMesh(node_ids, mesh.positions * scale, mesh.reference * scale,
-                        element_ids, conn, tri.copy(), part_ids, parts, options)
+                        element_ids, conn, tri.copy(), part_ids, parts, options, local)

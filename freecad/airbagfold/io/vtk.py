@@ -32,7 +32,7 @@ def _data(values, fmt, name=None, components=1, vtk_type="Float64"):
 def deck_text(numbered, kind):
     o = numbered.options
     tri = numbered.is_triangle
-    local = numbered.connectivity - 1 - o.node_offset
+    local = numbered.local
     sizes = np.where(tri, 3, 4)
     conn = local[np.arange(4)[None, :] < sizes[:, None]]     # row by row, 3 or 4 nodes
     offsets = np.cumsum(sizes)
