@@ -15,6 +15,7 @@ argument); defaults and rules of their parameters are those of core/parameters.p
 Everything works without the GUI; with the GUI up, objects get their view providers.
 """
 import functools
+import os
 import warnings
 
 import FreeCAD
@@ -23,9 +24,11 @@ import ObjectsFem
 from .adapters import outline_sketch
 from .core.errors import AirbagFoldError
 from .core.report import mesh_report
-from .core.parameters import BAG, CHECK, COARSEN, FOLD, INFLATION, MESH, OUTLINE, checked
+from .core.parameters import (BAG, CHECK, COARSEN, FOLD, IMPORT, INFLATION, MESH, OUTLINE,
+                              checked)
 from .features.bag import Bag
 from .features.bag_mesh import BagMesh
+from .features.imported_bag import AUTOMATIC, ImportedBag, import_mesh
 from .features.base import LayeredMeshStore, is_mesh_feature, upstream_bag_mesh
 from .features import fold_line
 from .features.fold import Fold
@@ -42,7 +45,7 @@ if FreeCAD.GuiUp:
     from .gui import view_providers
 
 __all__ = ["disc_outline", "rectangle_outline", "polygon_outline", "outline_from_file",
-           "add_bag", "add_bag_mesh", "add_fold", "add_coarsen", "add_check", "check_report",
+           "add_bag", "add_bag_mesh", "add_imported_bag", "add_fold", "add_coarsen", "add_check", "check_report",
            "layered_mesh", "report", "require_valid", "result_warnings", "solver_readiness",
            "inflated_volume", "export_lsdyna", "export", "AirbagFoldError",
            # deprecated aliases, removed in 0.3
@@ -131,6 +134,28 @@ def add_bag_mesh(bag, size=MESH["size"].default, elements=MESH["elements"].defau
     BagMesh(obj)
     setattr(obj, gmsh_source_property(obj), bag)
     _set_properties(obj, MESH, values)
+    _view_provider(obj)
+    return obj
+
+
+def add_imported_bag(path, format=None, gap=IMPORT["gap"].default, doc=None,
+                     name="ImportedBag"):
+    """ImportedBag feature: the flat bag mesh in the file at `path`, standing where a
+    BagMesh stands (fold, coarsen, check and export it); its node, element and part ids
+    are kept in every export.
+
+    format: 'k' (LS-DYNA), 'inp' (Abaqus), 'bdf' (Nastran), 'vtu', 'vtk', 'msh', 'med';
+    by default from the extension.  gap: mm the two panels of a shared-seam bag are set
+    apart (a bag with a rim strip keeps its own).  The file is read and checked first: a
+    missing or unreadable file, or a bag that is not flat and closed, raises
+    AirbagFoldError and leaves the document as it was."""
+    gap = IMPORT["gap"].check(gap)
+    import_mesh(path, format, gap)           # refuse a bad file before the document changes
+    obj = _document(doc).addObject("Fem::FemMeshObjectPython", name)
+    ImportedBag(obj)
+    obj.File = os.path.abspath(os.fspath(path))
+    obj.Format = AUTOMATIC if format is None else str(format).lower().lstrip(".")
+    obj.Gap = gap
     _view_provider(obj)
     return obj
 
@@ -267,10 +292,11 @@ def require_valid(obj):
 
 
 def flat_bag(obj):
-    """The BagMesh a mesh feature is folded from (the object itself for a BagMesh)."""
+    """The BagMesh or ImportedBag a mesh feature is folded from (the object itself for
+    one of them)."""
     found = upstream_bag_mesh(obj)
     if found is None:
-        raise AirbagFoldError(f"{obj.Label}: no BagMesh upstream")
+        raise AirbagFoldError(f"{obj.Label}: no BagMesh or ImportedBag upstream")
     return found
 
 

@@ -13,8 +13,8 @@ class AirbagFoldWorkbench(FreeCADGui.Workbench):
 
     def Initialize(self):
         # FreeCAD's way: a workbench loads its commands when first activated.
-        from .gui import commands, export_command
-        for names in (commands.COMMANDS, export_command.COMMANDS):
+        from .gui import commands, export_command, import_command
+        for names in (import_command.COMMANDS + commands.COMMANDS, export_command.COMMANDS):
             self.appendToolbar("Airbag Fold", names)
             self.appendMenu("Airbag Fold", names)
 

@@ -19,3 +19,18 @@ def two_panels(nx, ny, width, height, gap, top=None):
     p1, e1 = grid(nx, ny, width, height, 0.0)
     p2, e2 = grid(*(top or (nx, ny, width, height)), z=gap)
     return np.concatenate([p1, p2]), np.concatenate([e1, e2 + len(p1)])
+
+
+def shared_seam_panels(nx, ny, width, height):
+    """Two coincident grids sharing their boundary nodes (the usual imported layout):
+    positions (n, 3), elements (m, 4) and the panel of each element (0 the one facing +Z
+    first, 1 the other, reversed)."""
+    p, e = grid(nx, ny, width, height)
+    n = len(p)
+    inner = np.flatnonzero((np.abs(p[:, 0]) < width / 2 - 1e-9)
+                           & (np.abs(p[:, 1]) < height / 2 - 1e-9))
+    other = np.arange(n)
+    other[inner] = n + np.arange(len(inner))
+    positions = np.concatenate([p, p[inner]])
+    elements = np.concatenate([e, other[e][:, ::-1]])
+    return positions, elements, np.repeat([0, 1], len(e))

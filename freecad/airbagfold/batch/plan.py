@@ -9,7 +9,8 @@ import os
 import re
 
 from ..core.errors import AirbagFoldError
-from ..core.parameters import BAG, COARSEN, FOLD, MESH, OUTLINE, OneOf, Parameter
+from ..core.parameters import BAG, COARSEN, FOLD, IMPORT, MESH, OUTLINE, OneOf, Parameter
+from ..io.mesh_import import IMPORT_FORMATS
 from ..io.options import ExportOptions
 
 OUTLINE_KINDS = ("disc", "rectangle", "polygon", "sketch")
@@ -90,6 +91,46 @@ def _outline(value, where, base_dir):
                     f"(allowed: {', '.join(OUTLINE_KINDS)})")
 
 
+IMPORT_FORMAT = Parameter("format", None, "", OneOf(tuple(IMPORT_FORMATS)),
+                          "The imported mesh's format (io.mesh_import.IMPORT_FORMATS names)")
+
+
+def _imported_mesh(value, where, base_dir):
+    """plan.bag.mesh: the flat bag mesh read from a file (an ImportedBag)."""
+    _keys(value, where, required=("file",), optional=("format", "gap"))
+    path = _string(value["file"], where + ".file")
+    full = path if os.path.isabs(path) else os.path.join(base_dir, path)
+    if not os.path.isfile(full):
+        raise PlanError(f"{where}.file: file {path!r} not found (looked at {full})")
+    spec = {"file": os.path.abspath(full), "format": None,
+            **_parameters(value, where, IMPORT, ("gap",), defaults=True)}
+    if "format" in value:
+        spec["format"] = _checked(IMPORT_FORMAT, value["format"], where + ".format")
+    return spec
+
+
+def _bag(data, base_dir):
+    """plan.bag (and plan.mesh): an outline bag meshed by Gmsh, or an imported mesh."""
+    bag = data["bag"]
+    if isinstance(bag, dict) and "mesh" in bag:
+        _keys(bag, "plan.bag", required=("mesh",))
+        if "mesh" in data:
+            raise PlanError("plan.mesh: not used with plan.bag.mesh (the imported mesh is "
+                            "the bag's mesh); remove it")
+        return {"mesh": _imported_mesh(bag["mesh"], "plan.bag.mesh", base_dir)}, None
+    bag = _keys(bag, "plan.bag", required=("outline",), optional=("bottom_outline", "gap"))
+    if "mesh" not in data:
+        raise PlanError("plan: missing key 'mesh' (or give plan.bag.mesh, an imported mesh)")
+    mesh = _keys(data["mesh"], "plan.mesh", required=("size",),
+                 optional=("elements", "max_elements"))
+    return ({"outline": _outline(bag["outline"], "plan.bag.outline", base_dir),
+             "bottom_outline": (_outline(bag["bottom_outline"], "plan.bag.bottom_outline",
+                                         base_dir) if "bottom_outline" in bag else None),
+             **_parameters(bag, "plan.bag", BAG, ("gap",), defaults=True)},
+            _parameters(mesh, "plan.mesh", MESH, ("size", "elements", "max_elements"),
+                        defaults=True))
+
+
 FOLD_KEYS = ("point", "direction", "width", "side", "sense")
 FOLD_OPTIONS = ("bend_resolution", "clearance", "relax")
 
@@ -108,25 +149,14 @@ def _coarsen(value, where):
 
 def parse_plan(data, base_dir="."):
     """Validate a plan (already decoded from JSON); returns it with defaults filled in."""
-    _keys(data, "plan", required=("name", "bag", "mesh"),
-          optional=("folds", "coarsen", "export", "export_options"))
+    _keys(data, "plan", required=("name", "bag"),
+          optional=("mesh", "folds", "coarsen", "export", "export_options"))
     name = _string(data["name"], "plan.name")
     if not re.fullmatch(r"[A-Za-z0-9_][A-Za-z0-9_.-]*", name):
         raise PlanError(f"plan.name: {name!r} must be a file name "
                         "(letters, digits, '_', '.', '-')")
-    bag = _keys(data["bag"], "plan.bag", required=("outline",),
-                optional=("bottom_outline", "gap"))
-    mesh = _keys(data["mesh"], "plan.mesh", required=("size",),
-                 optional=("elements", "max_elements"))
-    plan = {
-        "name": name,
-        "bag": {"outline": _outline(bag["outline"], "plan.bag.outline", base_dir),
-                "bottom_outline": (_outline(bag["bottom_outline"], "plan.bag.bottom_outline",
-                                            base_dir) if "bottom_outline" in bag else None),
-                **_parameters(bag, "plan.bag", BAG, ("gap",), defaults=True)},
-        "mesh": _parameters(mesh, "plan.mesh", MESH, ("size", "elements", "max_elements"),
-                            defaults=True),
-    }
+    bag, mesh = _bag(data, base_dir)
+    plan = {"name": name, "bag": bag, "mesh": mesh}
     folds = data.get("folds", [])
     if not isinstance(folds, list):
         raise PlanError(f"plan.folds: expected a list, got {json.dumps(folds)}")

@@ -45,19 +45,25 @@ def _first_error(doc):
 
 def build_document(plan, doc, progress=_console_progress):
     """Objects of the plan in `doc`, recomputed; returns the mesh objects in order (the
-    BagMesh, then each Fold)."""
+    BagMesh or ImportedBag, then each Fold)."""
     bag_spec = plan["bag"]
-    top = _outline(bag_spec["outline"], doc, "Outline")
-    bottom = (_outline(bag_spec["bottom_outline"], doc, "BottomOutline")
-              if bag_spec["bottom_outline"] else None)
-    bag = api.add_bag(top, bottom, gap=bag_spec["gap"])
-    steps = [api.add_bag_mesh(bag, **plan["mesh"])]
+    if "mesh" in bag_spec:
+        imported = bag_spec["mesh"]
+        steps = [api.add_imported_bag(imported["file"], imported["format"],
+                                      gap=imported["gap"], doc=doc)]
+        first = f"importing {os.path.basename(imported['file'])}"
+    else:
+        top = _outline(bag_spec["outline"], doc, "Outline")
+        bottom = (_outline(bag_spec["bottom_outline"], doc, "BottomOutline")
+                  if bag_spec["bottom_outline"] else None)
+        bag = api.add_bag(top, bottom, gap=bag_spec["gap"])
+        steps = [api.add_bag_mesh(bag, **plan["mesh"])]
+        first = f"meshing the bag (Gmsh, element size {plan['mesh']['size']:g} mm)"
     for i, fold in enumerate(plan["folds"]):
         steps.append(api.add_fold(steps[-1], name=f"Fold{i + 1:03d}", **fold))
     if plan.get("coarsen") is not None:
         steps.append(api.add_coarsen(steps[-1], name="Coarsen", **plan["coarsen"]))
-    progress(f"meshing the bag (Gmsh, element size {plan['mesh']['size']:g} mm)"
-             + (f" and folding it {len(plan['folds'])} times" if plan["folds"] else ""))
+    progress(first + (f" and folding it {len(plan['folds'])} times" if plan["folds"] else ""))
     started = time.time()
     for k, obj in enumerate(steps):
         # step by step (each with what it depends on), so that a long plan shows progress

@@ -171,7 +171,7 @@ def _panels_by_side(imported, normal_z):
         if up[first].mean() > 0.5 and up[~first].mean() < 0.5:
             return first
         return ~first
-    for pid in parts:
+    for pid in parts if len(parts) > 2 else ():
         mine = up[imported.part_ids == pid]
         if mine.any() and not mine.all():
             _fail(imported, f"cannot tell the two panels apart: part {pid} has elements "

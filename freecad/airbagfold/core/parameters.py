@@ -163,6 +163,13 @@ BAG = _group(
     Parameter("gap", 0.4, "mm", POSITIVE,
               "Distance between the bottom panel (z = 0) and the top panel", "Gap"))
 
+# a flat bag mesh read from a file (features/imported_bag.py); its file and format are
+# checked by io/mesh_import.py
+IMPORT = _group(
+    Parameter("gap", BAG["gap"].default, "mm", POSITIVE,
+              "Distance the two panels of a shared-seam bag are set apart (a bag with a rim "
+              "strip keeps its own)", "Gap"))
+
 MESH = _group(
     Parameter("size", 10.0, "mm", POSITIVE, "Target element size of the panels",
               "ElementSize"),
@@ -245,5 +252,5 @@ INFLATION = _group(
     Parameter("pressure", InflationSpec.pressure, "MPa", POSITIVE,
               "Pressure the bag is inflated by, against tension-only edge springs"))
 
-GROUPS = {"outline": OUTLINE, "bag": BAG, "mesh": MESH, "fold": FOLD, "coarsen": COARSEN,
-          "check": CHECK, "export": EXPORT, "inflation": INFLATION}
+GROUPS = {"outline": OUTLINE, "bag": BAG, "import": IMPORT, "mesh": MESH, "fold": FOLD,
+          "coarsen": COARSEN, "check": CHECK, "export": EXPORT, "inflation": INFLATION}

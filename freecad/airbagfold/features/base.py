@@ -8,6 +8,7 @@ import FreeCAD
 from ..core.errors import AirbagFoldError
 from ..core.geometry import element_areas
 from ..core.layered_mesh import LayeredMesh
+from ..core.mesh_ids import carry_ids
 from ..core.report import layer_count
 from ..adapters.femmesh_convert import to_femmesh
 from . import restore_hooks
@@ -196,11 +197,15 @@ def _covered_by(obj):
     return proxy.bag(obj) if hasattr(proxy, "bag") else None
 
 
+# The proxy types of a flat bag's mesh, where a chain of folds starts: Gmsh's or imported.
+FLAT_BAG_TYPES = ("AirbagFold::BagMesh", "AirbagFold::ImportedBag")
+
+
 def upstream_bag_mesh(obj):
-    """The BagMesh `obj` (a mesh feature) is folded from, `obj` itself if it is one; or
-    None."""
+    """The flat bag mesh (a BagMesh or an ImportedBag) `obj` (a mesh feature) is folded
+    from, `obj` itself if it is one; or None."""
     for item in [obj] + list(obj.OutListRecursive):
-        if getattr(getattr(item, "Proxy", None), "Type", "") == "AirbagFold::BagMesh":
+        if getattr(getattr(item, "Proxy", None), "Type", "") in FLAT_BAG_TYPES:
             return item
     return None
 
@@ -217,7 +222,12 @@ def base_mesh(obj):
 
 def store_mesh_result(obj, mesh):
     """A mesh feature's result: its layered data, its FemMesh and the figures every mesh
-    result shows (AreaChange %, LayerCount, Extent mm, NodeCount, ElementCount)."""
+    result shows (AreaChange %, LayerCount, Extent mm, NodeCount, ElementCount).  When its
+    Base carries the ids of an imported mesh, the result carries them on (mesh_ids.py)."""
+    base = getattr(obj, "Base", None)
+    base = LayeredMeshStore.load(base) if base is not None else None
+    if base is not None and base.ids is not None and mesh.ids is None:
+        mesh = mesh.with_ids(carry_ids(mesh, base))
     LayeredMeshStore.store(obj, mesh)
     obj.FemMesh = to_femmesh(mesh)
     area = element_areas(mesh.positions, mesh.elements).sum()

@@ -190,6 +190,12 @@ class ViewProviderCheck(ViewProviderProxy):
         return True
 
 
+class ViewProviderImportedBag(ViewProviderBagMesh):
+    """ImportedBag: drawn and coloured as a BagMesh."""
+
+    ICON = "AirbagFold_ImportBag"
+
+
 def element_colours(mesh):
     """{element id: (r, g, b)} of a layered mesh: colour by part, bends and transient
     patches tinted (FemMesh element ids are 1-based in array order)."""
@@ -242,6 +248,7 @@ def _draw_as_mesh(vobj):
 # The view provider of each proxy Type.
 VIEW_PROVIDERS = {"AirbagFold::Bag": ViewProviderBag,
                   "AirbagFold::BagMesh": ViewProviderBagMesh,
+                  "AirbagFold::ImportedBag": ViewProviderImportedBag,
                   "AirbagFold::Fold": ViewProviderFold,
                   "AirbagFold::Coarsen": ViewProviderCoarsen,
                   "AirbagFold::Check": ViewProviderCheck}

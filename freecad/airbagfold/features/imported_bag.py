@@ -1,0 +1,79 @@
+"""ImportedBag: a flat bag mesh read from a solver deck (LS-DYNA, Abaqus, Nastran, the
+formats meshio reads) standing where a BagMesh stands: folds, Coarsen, Check and the
+exports work after it, and keep the deck's node, element and part ids.
+
+The file is read again on each recompute (edit File, Format or Gap); the layered mesh is
+kept in the document, so a saved document opens without the file.
+"""
+import os
+
+import FreeCAD
+
+from ..core.errors import AirbagFoldError
+from ..core.geometry import element_areas
+from ..core.imported_bag import layered_bag
+from ..core.parameters import IMPORT
+from ..io.mesh_import import IMPORT_FORMATS, read_mesh
+from .base import (FeatureProxy, LayeredMeshStore, add_parameter_property, add_property,
+                   property_value, store_mesh_result)
+
+AUTOMATIC = "auto"          # the Format that tells the format by the file's extension
+FORMAT_CHOICES = [AUTOMATIC] + list(IMPORT_FORMATS)
+
+
+def import_mesh(path, format, gap):
+    """(LayeredMesh, ImportSummary) of the bag mesh in the file; format None or 'auto': by
+    the extension."""
+    mesh = read_mesh(path, None if format in (None, AUTOMATIC) else format)
+    return layered_bag(mesh, gap)
+
+
+class ImportedBag(FeatureProxy):
+    Type = "AirbagFold::ImportedBag"
+
+    def add_properties(self, obj):
+        add_property(obj, "App::PropertyFile", "File", "Airbag Fold",
+                     "The flat bag mesh: an LS-DYNA, Abaqus, Nastran or other mesh file")
+        if add_property(obj, "App::PropertyEnumeration", "Format", "Airbag Fold",
+                        "The file's format; auto: by the file's extension"):
+            obj.Format = FORMAT_CHOICES
+            obj.Format = AUTOMATIC
+        add_parameter_property(obj, "App::PropertyLength", IMPORT["gap"], "Airbag Fold")
+        LayeredMeshStore.add_property(obj)
+        for name, kind, doc in (
+                ("Layout", "App::PropertyString",
+                 "The layout found: rim strip (panels apart, joined by a strip) or shared "
+                 "seam (coincident panels sharing their seam nodes)"),
+                ("PanelGap", "App::PropertyLength", "Distance between the panels, mm"),
+                ("ElementSize", "App::PropertyLength",
+                 "Median element side of the imported mesh (what a Coarsen takes as its "
+                 "target size by default)"),
+                ("NodeCount", "App::PropertyInteger", "Nodes"),
+                ("ElementCount", "App::PropertyInteger", "Shell elements"),
+                ("MeshArea", "App::PropertyArea", "Area of all shell elements"),
+                ("AreaChange", "App::PropertyFloat", "Area change against the reference, %"),
+                ("LayerCount", "App::PropertyInteger", "Distinct heights of flat layers"),
+                ("Extent", "App::PropertyVector", "Size of the bag along X, Y, Z (mm)")):
+            add_property(obj, kind, name, "Result", doc, read_only=True)
+
+    def bag(self, obj):
+        """Nothing in the document is covered by an imported mesh."""
+        return None
+
+    def execute(self, obj):
+        if not obj.File:
+            raise AirbagFoldError(f"{obj.Label}: no File is set")
+        gap = property_value(obj, IMPORT["gap"])
+        try:
+            mesh, summary = import_mesh(obj.File, obj.Format, gap)
+        except AirbagFoldError as exc:
+            raise AirbagFoldError(f"{obj.Label}: {exc}") from None
+        store_mesh_result(obj, mesh)
+        obj.Layout = summary.layout
+        obj.PanelGap = summary.gap
+        obj.ElementSize = summary.size
+        obj.MeshArea = float(element_areas(mesh.positions, mesh.elements).sum())
+        if summary.free_nodes:
+            FreeCAD.Console.PrintWarning(
+                f"{obj.Label}: {summary.free_nodes} nodes of {os.path.basename(obj.File)} "
+                "belong to no shell element and are left out\n")

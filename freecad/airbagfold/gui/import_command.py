@@ -1,0 +1,62 @@
+"""The "Import bag mesh" command: a file dialog, then an ImportedBag of the chosen file
+(api.add_imported_bag through FreeCADGui.doCommand, so macros record it), in the active
+document or a new one.  A file that cannot be imported is reported and the document is
+left as it was."""
+import os
+
+import FreeCAD
+import FreeCADGui
+from PySide import QtGui
+
+from ..io.mesh_import import IMPORT_FILTERS
+from .command_base import Command
+
+PARAMETERS = "User parameter:BaseApp/Preferences/Mod/AirbagFold"
+ALL_MESHES = "Bag meshes (" + " ".join(
+    pattern for item in IMPORT_FILTERS for pattern in item[item.index("(") + 1:-1].split()) + ")"
+
+
+def ask_mesh_file():
+    """The file name from an open dialog, or None if cancelled."""
+    params = FreeCAD.ParamGet(PARAMETERS)
+    folder = params.GetString("ImportFolder", "") or os.path.expanduser("~")
+    extra = {}
+    # FreeCAD's own preference, as its file dialogs follow it.
+    if FreeCAD.ParamGet("User parameter:BaseApp/Preferences/Dialog").GetBool(
+            "DontUseNativeDialog", True):
+        extra["options"] = QtGui.QFileDialog.DontUseNativeDialog
+    filters = [ALL_MESHES] + IMPORT_FILTERS
+    path, _ = QtGui.QFileDialog.getOpenFileName(
+        FreeCADGui.getMainWindow(), "Import bag mesh", folder, ";;".join(filters),
+        filters[0], **extra)
+    if not path:
+        return None
+    params.SetString("ImportFolder", os.path.dirname(path))
+    return path
+
+
+class ImportBagMesh(Command):
+    """An ImportedBag of a flat bag mesh file (LS-DYNA, Abaqus, Nastran, VTK, ...)."""
+
+    ICON = "AirbagFold_ImportBag"
+    MENU_TEXT = "Import bag mesh"
+    TOOLTIP = ("Import a flat two-panel bag mesh from a solver deck (LS-DYNA .k, Abaqus "
+               ".inp, Nastran .bdf, VTK, Gmsh, MED)\nto fold it: its node, element and "
+               "part ids are kept in every export.")
+
+    def IsActive(self):
+        return True
+
+    def Activated(self):
+        path = ask_mesh_file()
+        if path is None:
+            return
+        doc = FreeCAD.ActiveDocument or FreeCAD.newDocument("Airbag")
+        self.run(doc, [f"bag = api.add_imported_bag({path!r}, doc=App.getDocument("
+                       f"{doc.Name!r}))",
+                       "Gui.Selection.clearSelection()",
+                       "Gui.Selection.addSelection(bag)"])
+
+
+FreeCADGui.addCommand("AirbagFold_ImportBag", ImportBagMesh())
+COMMANDS = ["AirbagFold_ImportBag"]

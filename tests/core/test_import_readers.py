@@ -1,0 +1,153 @@
+"""The bag-mesh readers on real files: LS-DYNA keyword decks written by hand here (fixed
+and free format, I10, *INCLUDE, shell options), by our own writer and by nobody's rule
+(bad cards, named by file and line); Abaqus input; Nastran bulk data written by meshio."""
+import os
+
+import meshio
+import numpy as np
+import pytest
+
+from freecad.airbagfold.core.bag_assembly import assemble_bag
+from freecad.airbagfold.core.errors import AirbagFoldError
+from freecad.airbagfold.io.abaqus import deck_text as abaqus_text
+from freecad.airbagfold.io.lsdyna import write_keyword
+from freecad.airbagfold.io.mesh_import import import_format_of, read_mesh
+from freecad.airbagfold.io.numbering import number
+from freecad.airbagfold.io.options import ExportOptions
+from meshes import two_panels
+
+SQUARE = [(1, 0.0, 0.0, 0.0), (2, 10.0, 0.0, 0.0), (3, 10.0, 10.0, 0.0), (4, 0.0, 10.0, 0.0),
+          (5, 20.0, 0.0, 0.0)]
+
+
+def write(path, text):
+    path.write_text(text)
+    return str(path)
+
+
+def fixed_node(nid, x, y, z):
+    return f"{nid:8d}{x:16.6f}{y:16.6f}{z:16.6f}"
+
+
+def test_fixed_format_deck_with_an_include_and_titles(tmp_path):
+    write(tmp_path / "nodes.k", "*KEYWORD\n*NODE\n$ comment\n"
+          + "\n".join(fixed_node(*n) for n in SQUARE) + "\n*END\n")
+    path = write(tmp_path / "bag.k",
+                 "*KEYWORD\n*PART\nfront panel\n        11         1         1\n"
+                 "*INCLUDE\nnodes.k\n*ELEMENT_SHELL\n"
+                 "     101      11       1       2       3       4\n"
+                 "     102      11       2       5       3       3\n"
+                 "*MAT_FABRIC\n         1  9.00e-10     300.0\n*END\nanything after *END\n")
+    mesh = read_mesh(path)
+    assert mesh.node_ids.tolist() == [1, 2, 3, 4, 5]
+    assert mesh.element_ids.tolist() == [101, 102]
+    assert mesh.part_ids.tolist() == [11, 11]
+    assert mesh.part_names == {11: "front panel"}
+    assert mesh.elements.tolist() == [[0, 1, 2, 3], [1, 4, 2, -1]]
+    assert np.allclose(mesh.positions[4], [20, 0, 0])
+
+
+def test_free_format_i10_and_thickness_cards(tmp_path):
+    path = write(tmp_path / "free.key",
+                 "*KEYWORD\n*NODE %\n" + "\n".join(
+                     f"{1000000 + n:10d}{x:16.4f}{y:16.4f}{z:16.4f}" for n, x, y, z in SQUARE)
+                 + "\n*ELEMENT_SHELL_THICKNESS\n7,3,1000001,1000002,1000003,1000004\n"
+                 "0.3,0.3,0.3,0.3\n8, 3, 1000002, 1000005, 1000003\n0.3,0.3,0.3,0.3\n")
+    mesh = read_mesh(path)
+    assert mesh.element_ids.tolist() == [7, 8] and mesh.part_ids.tolist() == [3, 3]
+    assert mesh.elements.tolist() == [[0, 1, 2, 3], [1, 4, 2, -1]]
+    assert mesh.node_ids[0] == 1000001
+
+
+def test_our_own_deck_reads_back_as_written(tmp_path):
+    pos, el = two_panels(4, 3, 40.0, 30.0, 0.4)
+    bag = assemble_bag(pos, el, gap=0.4, size=10.0)
+    path = write_keyword(bag, str(tmp_path / "own.k"), node_offset=500, element_offset=70)
+    mesh = read_mesh(path)
+    assert mesh.node_ids.tolist() == list(range(501, 501 + bag.n_nodes))
+    assert mesh.element_ids.tolist() == list(range(71, 71 + bag.n_elements))
+    assert np.allclose(mesh.positions, bag.positions, atol=1e-6)
+    assert mesh.elements.tolist() == bag.elements.tolist()
+    assert mesh.part_names == {1: "bottom panel", 2: "top panel", 3: "rim"}
+
+
+NODE_1 = fixed_node(*SQUARE[0])
+
+
+@pytest.mark.parametrize("text, expected", [
+    ("*KEYWORD\n*NODE\n       1             abc             0.0             0.0\n",
+     "bad.k line 3: cannot read 'abc' as a coordinate"),
+    ("*KEYWORD\n*NODE\n" + NODE_1 + "\n*ELEMENT_SHELL\n       1       1       1       9\n",
+     "bad.k line 5: a shell needs 3 or 4 nodes, got 2"),
+    ("*KEYWORD\n*NODE\n" + NODE_1 + "\n*ELEMENT_SHELL\n       1       1       1       9"
+     "       9       9\n", "bad.k line 5: a shell uses one node twice"),
+    ("*KEYWORD\n*ELEMENT_SHELL_COMPOSITE\n1,1,1,2,3,4\n",
+     "bad.k line 2: *ELEMENT_SHELL option COMPOSITE is not read"),
+    ("*KEYWORD LONG=Y\n", "bad.k line 1: long format (LONG=Y) is not read"),
+    ("*KEYWORD\n$ the mesh\n*INCLUDE\nmissing.k\n", "bad.k line 4: included file"),
+    ("*KEYWORD\n*NODE\n" + NODE_1 + "\n*ELEMENT_SHELL\n1,1,1,2,3,4\n",
+     "bad.k: element 1 uses node 2, which is not defined"),
+    ("*KEYWORD\n*NODE\n" + NODE_1 + "\n" + NODE_1 + "\n*ELEMENT_SHELL\n1,1,1,1,1\n",
+     "bad.k line 6: a shell uses one node twice"),
+    ("*KEYWORD\n*NODE\n" + "\n".join(fixed_node(*n) for n in SQUARE) + "\n" + NODE_1
+     + "\n*ELEMENT_SHELL\n1,1,1,2,3,4\n", "bad.k: node 1 is defined twice"),
+    ("*KEYWORD\n*NODE\n" + NODE_1 + "\n", "bad.k: no shell elements"),
+])
+def test_an_unreadable_card_is_named_by_file_and_line(tmp_path, text, expected):
+    path = write(tmp_path / "bad.k", text)
+    with pytest.raises(AirbagFoldError) as error:
+        read_mesh(path)
+    assert str(error.value).startswith(expected)
+
+
+def test_a_deck_that_includes_itself_is_refused(tmp_path):
+    path = write(tmp_path / "loop.k", "*KEYWORD\n*INCLUDE\nloop.k\n")
+    with pytest.raises(AirbagFoldError, match="includes itself"):
+        read_mesh(path)
+
+
+def test_missing_file_and_unknown_format(tmp_path):
+    with pytest.raises(AirbagFoldError, match="not found"):
+        read_mesh(str(tmp_path / "nothing.k"))
+    with pytest.raises(AirbagFoldError, match="cannot tell the mesh format of 'bag.xyz'"):
+        read_mesh(str(tmp_path / "bag.xyz"))
+    with pytest.raises(AirbagFoldError, match="import format 'ansa' is not one of"):
+        import_format_of("bag.k", "ansa")
+
+
+def test_abaqus_input_as_we_write_it_keeps_ids_and_parts(tmp_path):
+    pos, el = two_panels(4, 3, 40.0, 30.0, 0.4)
+    bag = assemble_bag(pos, el, gap=0.4, size=10.0)
+    options = ExportOptions(node_offset=100, element_offset=200, part_offset=10)
+    path = write(tmp_path / "bag.inp", abaqus_text(number(bag, options)))
+    mesh = read_mesh(path)
+    assert sorted(mesh.node_ids.tolist()) == list(range(101, 101 + bag.n_nodes))
+    assert sorted(mesh.element_ids.tolist()) == list(range(201, 201 + bag.n_elements))
+    order = np.argsort(mesh.element_ids)
+    assert (mesh.part_ids[order] == bag.part + 10).all()
+    assert mesh.part_names == {11: "BOTTOM_PANEL", 12: "TOP_PANEL", 13: "RIM"}
+
+
+def test_abaqus_sets_by_generate_and_an_include(tmp_path):
+    write(tmp_path / "mesh.inp", "*NODE\n" + "\n".join(
+        f"{n}, {x}, {y}, {z}" for n, x, y, z in SQUARE)
+        + "\n*ELEMENT, TYPE=S4R\n10, 1, 2, 3, 4\n*ELEMENT, TYPE=M3D3\n11, 2, 5, 3\n"
+          "*ELEMENT, TYPE=B31\n12, 1, 2\n")
+    path = write(tmp_path / "model.inp", "*HEADING\nbag\n*INCLUDE, INPUT=mesh.inp\n"
+                                         "*ELSET, ELSET=FRONT, GENERATE\n10, 11, 1\n")
+    mesh = read_mesh(path)
+    assert mesh.element_ids.tolist() == [10, 11]          # the beam is no fabric
+    assert mesh.part_ids.tolist() == [1, 1] and mesh.part_names == {1: "FRONT"}
+
+
+def test_nastran_written_by_meshio_keeps_grid_and_property_ids(tmp_path):
+    points = np.array([p[1:] for p in SQUARE], dtype=float) * 1.2345
+    cells = [("quad", np.array([[0, 1, 2, 3]])), ("triangle", np.array([[1, 4, 2]]))]
+    foreign = meshio.Mesh(points, cells,
+                          cell_data={"nastran:ref": [np.array([21]), np.array([22])]})
+    path = str(tmp_path / "bag.bdf")
+    meshio.write(path, foreign, file_format="nastran")
+    mesh = read_mesh(path)
+    assert mesh.part_ids.tolist() == [21, 22]
+    assert mesh.elements.tolist() == [[0, 1, 2, 3], [1, 4, 2, -1]]
+    assert np.allclose(mesh.positions, points, atol=1e-6)

@@ -1,0 +1,273 @@
+"""An imported flat bag mesh to the layered mesh: both layouts, the panels told apart by
+height, part or side, a bag off the XY plane, refusals naming the node, element and part;
+the ids carried through folds and coarsening and written in every format."""
+import os
+import sys
+
+import numpy as np
+import pytest
+
+from conftest import REPO
+from freecad.airbagfold.core import topology
+from freecad.airbagfold.core.bag_assembly import assemble_bag
+from freecad.airbagfold.core.coarsen import CoarsenSpec, coarsen
+from freecad.airbagfold.core.errors import AirbagFoldError
+from freecad.airbagfold.core.fold import FoldSpec, fold
+from freecad.airbagfold.core.geometry import element_areas
+from freecad.airbagfold.core.imported_bag import ImportedMesh, layered_bag
+from freecad.airbagfold.core.layered_mesh import (KIND_RIM, PART_BOTTOM, PART_RIM, PART_TOP,
+                                                   LayeredMesh)
+from freecad.airbagfold.core.mesh_ids import carry_ids
+from freecad.airbagfold.io import formats
+from freecad.airbagfold.meshing.script_mesher import script_mesher
+from meshes import shared_seam_panels, two_panels
+
+sys.path.append(os.path.join(REPO, "tests", "io"))
+from solver_readers import READERS  # noqa: E402
+
+GAP = 0.4
+
+
+def imported(positions, elements, parts, names=None, node_base=1000, element_base=5000):
+    return ImportedMesh(np.arange(len(positions)) + node_base, np.asarray(positions, float),
+                        np.arange(len(elements)) + element_base, np.asarray(elements),
+                        np.asarray(parts), names or {}, "test.k")
+
+
+@pytest.fixture(scope="module")
+def seam_bag():
+    pos, el, panel = shared_seam_panels(20, 14, 200.0, 140.0)
+    return imported(pos, el, np.where(panel == 0, 11, 12), {11: "front", 12: "rear"})
+
+
+def assert_closed_outward(mesh):
+    edges = topology.edge_use_report(mesh.elements, mesh.n_nodes)
+    assert edges["boundary_edges"] == edges["nonmanifold_edges"] == 0
+    assert topology.inconsistent_edge_count(mesh.elements, mesh.n_nodes) == 0
+
+
+def test_a_rim_strip_bag_comes_back_as_the_bag_mesh_it_was():
+    pos, el = two_panels(6, 4, 60.0, 40.0, GAP)
+    bag = assemble_bag(pos, el, gap=GAP, size=10.0)
+    parts = bag.part.astype(np.int64) + 40
+    mesh, summary = layered_bag(imported(bag.positions, bag.elements, parts), gap=2.0)
+    assert summary.layout == "rim strip" and summary.gap == pytest.approx(GAP)
+    assert summary.size == pytest.approx(10.0)
+    assert np.array_equal(mesh.positions, bag.positions)
+    assert np.array_equal(mesh.elements, bag.elements)
+    assert np.array_equal(mesh.part, bag.part) and np.array_equal(mesh.kind, bag.kind)
+    assert mesh.ids.node.tolist() == list(range(1000, 1000 + bag.n_nodes))
+    assert np.array_equal(mesh.ids.part, parts)
+
+
+def test_a_shared_seam_bag_is_set_apart_by_the_gap_with_a_rim_strip(seam_bag):
+    mesh, summary = layered_bag(seam_bag, gap=GAP)
+    assert summary.layout == "shared seam"
+    # the panel facing down (outwards, as a bag's bottom does) is the bottom
+    assert summary.bottom_parts == (12,) and summary.top_parts == (11,)
+    assert_closed_outward(mesh)
+    z = mesh.positions[:, 2]
+    assert set(np.round(z[mesh.elements[mesh.part == PART_TOP]].ravel(), 9)) == {GAP}
+    assert set(np.round(z[mesh.elements[mesh.part == PART_BOTTOM]].ravel(), 9)) == {0.0}
+    rim = mesh.part == PART_RIM
+    seam = 2 * (20 + 14)
+    assert rim.sum() == seam and (mesh.kind[rim] == KIND_RIM).all()
+    # the imported ids stay; the doubled seam nodes and the strip go above the largest
+    n0, m0 = len(seam_bag.node_ids), len(seam_bag.element_ids)
+    assert mesh.ids.node[:n0].tolist() == seam_bag.node_ids.tolist()
+    assert mesh.ids.node[n0:].tolist() == list(range(1000 + n0, 1000 + n0 + seam))
+    assert mesh.ids.element[:m0].tolist() == seam_bag.element_ids.tolist()
+    assert mesh.ids.element[m0:].min() == 5000 + m0
+    assert dict(mesh.ids.part_names) == {11: "front", 12: "rear", 13: "rim"}
+    area = element_areas(mesh.positions, mesh.elements)
+    assert area[~rim].sum() == pytest.approx(2 * 200.0 * 140.0)
+    assert area[rim].sum() == pytest.approx(GAP * 2 * (200.0 + 140.0))
+
+
+def test_one_part_is_split_by_the_side_its_elements_face():
+    pos, el, panel = shared_seam_panels(6, 4, 60.0, 40.0)
+    mesh, summary = layered_bag(imported(pos, el, np.full(len(el), 3)), gap=GAP)
+    assert summary.layout == "shared seam" and summary.top_parts == summary.bottom_parts == (3,)
+    assert (mesh.part[:len(el)] == np.where(panel == 0, PART_TOP, PART_BOTTOM)).all()
+
+
+def test_panels_facing_alike_take_the_lower_part_id_as_the_bottom():
+    pos, el, panel = shared_seam_panels(6, 4, 60.0, 40.0)
+    el = np.where(panel[:, None] == 1, el[:, ::-1], el)        # both panels face +Z
+    mesh, summary = layered_bag(imported(pos, el, np.where(panel == 0, 7, 8)), gap=GAP)
+    assert summary.bottom_parts == (7,) and summary.top_parts == (8,)
+    assert_closed_outward(mesh)
+
+
+def test_a_bag_off_the_xy_plane_is_laid_on_it():
+    pos, el, panel = shared_seam_panels(6, 4, 60.0, 40.0)
+    a = np.radians(30.0)
+    turn = np.array([[1, 0, 0], [0, np.cos(a), -np.sin(a)], [0, np.sin(a), np.cos(a)]])
+    moved = pos @ turn.T + np.array([5.0, 6.0, 700.0])
+    mesh, _ = layered_bag(imported(moved, el, np.where(panel == 0, 1, 2)), gap=GAP)
+    lengths = np.linalg.norm(mesh.positions[mesh.elements[:, 1]]
+                             - mesh.positions[mesh.elements[:, 0]], axis=1)
+    flat, _ = layered_bag(imported(pos, el, np.where(panel == 0, 1, 2)), gap=GAP)
+    assert np.allclose(lengths, np.linalg.norm(flat.positions[flat.elements[:, 1]]
+                                               - flat.positions[flat.elements[:, 0]], axis=1))
+    assert abs(mesh.positions[:, 2]).max() == pytest.approx(GAP)
+
+
+def test_a_panel_that_is_not_flat_is_refused_naming_node_element_and_part():
+    pos, el, panel = shared_seam_panels(6, 4, 60.0, 40.0)
+    pos = pos.copy()
+    pos[len(pos) - 3, 2] = 2.5                   # an interior node of the second panel
+    with pytest.raises(AirbagFoldError, match=r"test.k: part 2 \(rear\) is not flat: node "
+                                              rf"{1000 + len(pos) - 3} \(element \d+\) lies "
+                                              r"2.4\d* mm off the panel plane"):
+        layered_bag(imported(pos, el, np.where(panel == 0, 1, 2), {2: "rear"}), gap=GAP)
+
+
+def test_a_hole_in_a_panel_is_refused_as_an_open_edge():
+    pos, el, panel = shared_seam_panels(6, 4, 60.0, 40.0)
+    keep = np.ones(len(el), dtype=bool)
+    keep[10] = False
+    with pytest.raises(AirbagFoldError, match=r"the edge between nodes \d+ and \d+ "
+                                              r"\(element 50\d\d, part 1\) is open"):
+        layered_bag(imported(pos, el[keep], np.where(panel == 0, 1, 2)[keep]), gap=GAP)
+
+
+def test_a_vent_hole_closed_by_nothing_but_a_loop_is_refused():
+    # a rim-strip bag whose top panel has an opening walled by its own strip (a tube)
+    pos, el = two_panels(6, 6, 60.0, 60.0, GAP)
+    bag = assemble_bag(pos, el, gap=GAP, size=10.0)
+    top = np.flatnonzero(bag.part == PART_TOP)
+    centre = np.argmin(np.linalg.norm(bag.positions[:, :2], axis=1)
+                       + 1e3 * (bag.positions[:, 2] < GAP / 2))
+    hole = top[np.any(bag.elements[top] == centre, axis=1)]
+    keep = np.ones(bag.n_elements, dtype=bool)
+    keep[hole] = False
+    with pytest.raises(AirbagFoldError, match="is open"):
+        layered_bag(imported(bag.positions, bag.elements[keep], bag.part[keep]), gap=GAP)
+
+
+def test_an_edge_of_three_elements_is_refused_as_non_manifold():
+    pos, el, panel = shared_seam_panels(6, 4, 60.0, 40.0)
+    extra = np.array([[el[0][0], el[0][1], len(pos), -1]])
+    pos = np.concatenate([pos, [[-25.0, -25.0, 0.0]]])
+    with pytest.raises(AirbagFoldError, match="shared by more than two elements"):
+        layered_bag(imported(pos, np.concatenate([el, extra]),
+                             np.concatenate([np.where(panel == 0, 1, 2), [1]])), gap=GAP)
+
+
+def test_panels_that_do_not_share_their_seam_nodes_are_refused():
+    p1, e1 = two_panels(6, 4, 60.0, 40.0, 0.0)    # coincident, nothing shared
+    with pytest.raises(AirbagFoldError, match="do not share their seam nodes"):
+        layered_bag(imported(p1, e1, np.repeat([1, 2], len(e1) // 2)), gap=GAP)
+
+
+@pytest.fixture(scope="module")
+def folded_with_ids(seam_bag):
+    bag, _ = layered_bag(seam_bag, gap=GAP)
+    one = fold(bag, FoldSpec((47.0, 0.0), (0.0, 1.0), 4.0, "right", "clockwise"))
+    one = one.with_ids(carry_ids(one, bag))
+    two = fold(one, FoldSpec((0.0, 33.0), (1.0, 0.0), 4.0, "left", "anticlockwise"))
+    two = two.with_ids(carry_ids(two, one))
+    return bag, one, two
+
+
+def test_folds_keep_every_imported_node_and_number_the_new_ones_above(folded_with_ids):
+    bag, one, two = folded_with_ids
+    for mesh in (one, two):
+        ids = mesh.ids
+        assert len(np.unique(ids.node)) == mesh.n_nodes
+        assert len(np.unique(ids.element)) == mesh.n_elements
+        assert set(bag.ids.node) <= set(ids.node)         # folds add nodes, remove none
+        new = ~np.isin(ids.node, bag.ids.node)
+        assert ids.node[new].min() > bag.ids.node_top
+        # a kept id is the same material point: the same reference position
+        where = {nid: k for k, nid in enumerate(bag.ids.node)}
+        kept = np.flatnonzero(~new)
+        assert np.array_equal(mesh.reference[kept],
+                              bag.reference[[where[n] for n in ids.node[kept]]])
+        assert set(ids.part) == {11, 12, 13}
+    # ids given by fold 1 stay through fold 2
+    both = np.isin(two.ids.node, one.ids.node)
+    where = {nid: k for k, nid in enumerate(one.ids.node)}
+    assert np.array_equal(two.reference[both],
+                          one.reference[[where[n] for n in two.ids.node[both]]])
+
+
+def test_an_element_keeps_its_id_and_part_while_it_keeps_its_nodes(folded_with_ids):
+    bag, _, two = folded_with_ids
+    key = {tuple(sorted(bag.ids.node[r[r >= 0]])): (eid, pid)
+           for r, eid, pid in zip(bag.elements, bag.ids.element, bag.ids.part)}
+    kept = 0
+    for r, eid, pid in zip(two.elements, two.ids.element, two.ids.part):
+        found = key.get(tuple(sorted(two.ids.node[r[r >= 0]])))
+        if found:
+            assert (eid, pid) == found
+            kept += 1
+        else:
+            assert eid > bag.ids.element_top
+    assert kept > 0.5 * bag.n_elements
+    # a new element lies in the fabric of its part: its part code agrees with its part id
+    code_of = {11: PART_TOP, 12: PART_BOTTOM, 13: PART_RIM}
+    assert all(code_of[p] == c for p, c in zip(two.ids.part.tolist(), two.part.tolist()))
+
+
+def test_coarsening_carries_the_ids(folded_with_ids):
+    bag, _, two = folded_with_ids
+    coarse, _ = coarsen(two, CoarsenSpec(10.0), mesh_scripts=script_mesher(None))
+    coarse = coarse.with_ids(carry_ids(coarse, two))
+    assert len(np.unique(coarse.ids.node)) == coarse.n_nodes
+    assert len(np.unique(coarse.ids.element)) == coarse.n_elements
+    kept = np.isin(coarse.ids.node, bag.ids.node)
+    assert coarse.ids.node[~kept].min() > bag.ids.node_top
+    assert set(coarse.ids.part) == {11, 12, 13}
+
+
+@pytest.mark.xfail(strict=True, reason="the Coarsen's facet re-mesh (remesh on, the "
+                   "default) meshes the flat panels anew: 40.8 % of the imported node ids "
+                   "survive it on this bag (86.2 % with remesh off)")
+def test_every_imported_node_survives_the_coarsening(folded_with_ids):
+    bag, _, two = folded_with_ids
+    coarse, _ = coarsen(two, CoarsenSpec(10.0), mesh_scripts=script_mesher(None))
+    assert np.isin(bag.ids.node, carry_ids(coarse, two).node).all()
+
+
+@pytest.mark.xfail(strict=True, reason="the fold's conforming cut splits the elements a fold "
+                   "line crosses into new ones: 74.0 % of the imported element ids survive "
+                   "two folds of this bag (every node id does)")
+def test_every_imported_element_survives_the_folds(folded_with_ids):
+    bag, _, two = folded_with_ids
+    assert np.isin(bag.ids.element, two.ids.element).all()
+
+
+def test_ids_survive_save_and_load_and_a_mesh_without_them_is_stored_as_before(
+        folded_with_ids, tmp_path):
+    _, _, two = folded_with_ids
+    two.save(str(tmp_path / "with.npz"))
+    back = LayeredMesh.load(str(tmp_path / "with.npz"))
+    assert np.array_equal(back.ids.node, two.ids.node)
+    assert back.ids.part_names == two.ids.part_names
+    assert (back.ids.node_top, back.ids.element_top) == (two.ids.node_top, two.ids.element_top)
+    plain = two.with_ids(None)
+    plain.save(str(tmp_path / "plain.npz"))
+    with np.load(str(tmp_path / "plain.npz")) as data:
+        assert sorted(data.files) == ["elements", "format_version", "kind", "part",
+                                      "positions", "reference"]
+        assert int(data["format_version"]) == 1
+
+
+@pytest.mark.parametrize("fmt", ["k", "pc", "rad", "inp", "bdf", "vtu"])
+def test_every_format_writes_the_imported_ids(folded_with_ids, tmp_path, fmt):
+    _, _, two = folded_with_ids
+    path = formats.write(two, str(tmp_path / f"bag.{fmt}"), node_offset=0)
+    deck = READERS[fmt](path)
+    assert sorted(deck.nodes) == sorted(two.ids.node.tolist())
+    assert sorted(deck.elements) == sorted(two.ids.element.tolist())
+    where = {nid: k for k, nid in enumerate(two.ids.node)}
+    for eid, row, pid in zip(two.ids.element.tolist(), two.elements, two.ids.part.tolist()):
+        part, polygon = deck.elements[eid]
+        assert polygon == two.ids.node[row[row >= 0]].tolist()
+        if fmt != "inp":
+            assert part == pid
+    if fmt != "bdf":
+        for nid in two.ids.node[:50].tolist():
+            assert np.allclose(deck.reference[nid], two.reference[where[nid]], atol=1e-6)
