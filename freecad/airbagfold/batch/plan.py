@@ -95,6 +95,9 @@ IMPORT_FORMAT = Parameter("format", None, "", OneOf(tuple(IMPORT_FORMATS)),
                           "The imported mesh's format (io.mesh_import.IMPORT_FORMATS names)")
 
 
+IMPORTED_REMESH = False     # the Coarsen's remesh after an imported bag, unless the plan says
+
+
 def _imported_mesh(value, where, base_dir):
     """plan.bag.mesh: the flat bag mesh read from a file (an ImportedBag)."""
     _keys(value, where, required=("file",), optional=("format", "gap"))
@@ -166,6 +169,10 @@ def parse_plan(data, base_dir="."):
     coarsen = data.get("coarsen", bool(plan["folds"]))
     plan["coarsen"] = (None if coarsen is False else {} if coarsen is True
                        else _coarsen(coarsen, "plan.coarsen"))
+    if plan["coarsen"] is not None and "mesh" in bag:
+        # an imported mesh is the analyst's: coarsen it without meshing its flat panels
+        # anew, which keeps most of its ids (docs/import.md)
+        plan["coarsen"].setdefault("remesh", IMPORTED_REMESH)
     exports = data.get("export", [EXPORT_FORMAT.default])
     if not isinstance(exports, list):
         raise PlanError(f"plan.export: expected a list, got {json.dumps(exports)}")

@@ -282,7 +282,14 @@ def layered_bag(imported, gap):
     _check_closed(imported)
     extent = float(np.linalg.norm(np.ptp(imported.positions, axis=0)))
     tolerance = FLAT_TOLERANCE * extent
-    rotation = _plane_frame(imported.positions)
+    # a bag whose panels already lie parallel to XY keeps its X, Y and Z directions
+    z = imported.positions[:, 2]
+    levels = _levels(z, tolerance)
+    if 1 <= len(levels) <= 2 and np.all(np.min(np.abs(z[:, None] - np.asarray(levels)),
+                                               axis=1) <= tolerance) or len(levels) == 2:
+        rotation = np.eye(3)
+    else:
+        rotation = _plane_frame(imported.positions)
     p = imported.positions @ rotation.T
     heights = p[:, 2]
     levels = _levels(heights, tolerance)
