@@ -28,20 +28,7 @@ REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
 sys.path.insert(0, os.path.join(REPO, "benchmarks"))
 
-from fold_benchmark import PAPER_FOLDS, child_row  # noqa: E402
-
-
-def mesh_bag(size, path):
-    """The demo's flat bag at `size` mm, without the element limit (2.2 mm is above it)."""
-    from freecad.airbagfold.adapters.freecad_env import ensure_freecad
-    FreeCAD = ensure_freecad()
-    from freecad.airbagfold import api
-    doc = FreeCAD.newDocument("bench")
-    mesh = api.add_bag_mesh(api.add_bag(api.disc_outline(640, doc=doc), gap=0.4), size=size,
-                             max_elements=0)
-    doc.recompute()
-    api.layered_mesh(mesh).save(path)
-    FreeCAD.closeDocument(doc.Name)
+from fold_benchmark import PAPER_FOLDS, child_row, mesh_bag  # noqa: E402
 
 
 def coarsen_bag(path, size, rows=None, remesh=True):

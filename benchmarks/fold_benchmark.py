@@ -1,7 +1,7 @@
 """Benchmark: the paper's four folds on bags of about 10k, 40k and 160k elements.
 
 Run: tools/freecad-python benchmarks/fold_benchmark.py [--sizes 8.8 4.4 2.2] [--no-check]
-         [--relax] [--relax-solver lm|nlopt] [--repeats N] [--meshes DIR]
+         [--relax] [--repeats N] [--meshes DIR]
 Meshes come from real Gmsh through FreeCAD (not timed; Gmsh does not give the same mesh
 twice, so --meshes DIR keeps them for runs that must compare like with like); each size
 then runs in its own process so that its peak memory is its own. Prints time per fold
@@ -30,11 +30,14 @@ PAPER_FOLDS = [((160, 0), (0, 1), "right", "clockwise"),
 
 
 def mesh_bag(size, path):
+    """The demo's flat bag at `size` mm into `path` (.npz), without the element limit (2.2 mm
+    is above it)."""
     from freecad.airbagfold.adapters.freecad_env import ensure_freecad
     FreeCAD = ensure_freecad()
     from freecad.airbagfold import api
     doc = FreeCAD.newDocument("bench")
-    mesh = api.add_bag_mesh(api.add_bag(api.disc_outline(640, doc=doc), gap=0.4), size=size)
+    mesh = api.add_bag_mesh(api.add_bag(api.disc_outline(640, doc=doc), gap=0.4), size=size,
+                            max_elements=0)
     doc.recompute()
     api.layered_mesh(mesh).save(path)
     FreeCAD.closeDocument(doc.Name)
@@ -63,12 +66,10 @@ def scaling_ratio(rows, seconds):
     return large[seconds] / small[seconds] / factor, small["elements"], large["elements"], factor
 
 
-def fold_bag(path, check, relax, solver, repeats=1):
-    from freecad.airbagfold.core import relax as relaxation
+def fold_bag(path, check, relax, repeats=1):
     from freecad.airbagfold.core.fold import FoldSpec, fold
     from freecad.airbagfold.core.layered_mesh import LayeredMesh
     from freecad.airbagfold.core.report import edge_strain
-    relaxation.SOLVER = solver
     flat = LayeredMesh.load(path)
     elements = flat.n_elements
     specs = [FoldSpec(p, d, 4.0, side, sense, relax=relax) for p, d, side, sense in PAPER_FOLDS]
@@ -106,8 +107,6 @@ def main():
                         help="skip the self-intersection check after each fold")
     parser.add_argument("--relax", action="store_true",
                         help="relax the transient patches (FoldSpec.relax, off by default)")
-    parser.add_argument("--relax-solver", choices=("lm", "nlopt"), default="lm",
-                        help="the relaxation's solver: Levenberg-Marquardt or nlopt's L-BFGS")
     parser.add_argument("--repeats", type=int, default=1,
                         help="runs of the four folds per size; the run of median total "
                              "is reported")
@@ -123,13 +122,12 @@ def main():
         else:
             print(json.dumps(fold_bag(path, os.environ.get("BENCH_CHECK", "1") == "1",
                                       os.environ.get("BENCH_RELAX", "0") == "1",
-                                      os.environ.get("BENCH_SOLVER", "lm"),
                                       int(os.environ.get("BENCH_REPEATS", "1")))))
         return
     rows = []
     print("self-intersection check after each fold: " + ("off" if args.no_check else "on")
           + "; transient patches relaxed: "
-          + (f"yes ({args.relax_solver})" if args.relax else "no"))
+          + ("yes" if args.relax else "no"))
     with tempfile.TemporaryDirectory() as scratch:
         folder = args.meshes or scratch
         os.makedirs(folder, exist_ok=True)
@@ -140,7 +138,6 @@ def main():
             env = dict(os.environ)
             env["BENCH_CHECK"] = "0" if args.no_check else "1"
             env["BENCH_RELAX"] = "1" if args.relax else "0"
-            env["BENCH_SOLVER"] = args.relax_solver
             env["BENCH_REPEATS"] = str(max(1, args.repeats))
             row = child_row(__file__, ["--child", "fold", path], env)
             row["size"] = size

@@ -1,4 +1,5 @@
-"""The keyword deck read back through dynakw (a published LS-DYNA keyword parser)."""
+"""The keyword deck, written by the export entry point (io.formats.write), read back through
+dynakw (a published LS-DYNA keyword parser)."""
 import os
 
 import numpy as np
@@ -6,7 +7,8 @@ import pytest
 
 from freecad.airbagfold.core.bag_assembly import assemble_bag
 from freecad.airbagfold.core.errors import AirbagFoldError
-from freecad.airbagfold.io.lsdyna import keyword_deck, write_keyword
+from freecad.airbagfold.core.layered_mesh import LayeredMesh
+from freecad.airbagfold.io.formats import write
 from independent import read_deck
 from meshes import two_panels
 
@@ -20,7 +22,7 @@ def mesh():
 
 
 def test_deck_round_trip(mesh, tmp_path):
-    path = write_keyword(mesh, str(tmp_path / "bag.k"), title="round trip")
+    path = write(mesh, str(tmp_path / "bag.k"), title="round trip")
     nodes, shells, parts, reference = read_deck(path)
     assert sorted(nodes) == list(range(1, mesh.n_nodes + 1))
     assert np.allclose([nodes[i + 1] for i in range(mesh.n_nodes)], mesh.positions, atol=1e-6)
@@ -38,28 +40,27 @@ def test_deck_round_trip(mesh, tmp_path):
 
 def test_triangles_repeat_n3(tmp_path):
     pos = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0.]])
-    from freecad.airbagfold.core.layered_mesh import LayeredMesh
     tri = LayeredMesh(pos, pos, [[0, 1, 2, -1]], [1], [0])
-    line = [l for l in keyword_deck(tri).splitlines() if l.startswith("       1       1")][0]
+    deck = open(write(tri, str(tmp_path / "tri.k"))).read()
+    line = [l for l in deck.splitlines() if l.startswith("       1       1")][0]
     assert line.split() == ["1", "1", "1", "2", "3", "3"]
 
 
 def test_offsets_and_overflow(mesh, tmp_path):
-    deck = keyword_deck(mesh, node_offset=1000, element_offset=5000)
-    path = tmp_path / "o.k"
-    path.write_text(deck)
-    nodes, shells, _, _ = read_deck(str(path))
+    path = write(mesh, str(tmp_path / "o.k"), node_offset=1000, element_offset=5000)
+    nodes, shells, _, _ = read_deck(path)
     assert min(nodes) == 1001 and min(shells) == 5001
     with pytest.raises(AirbagFoldError, match=r"node id 1000000\d\d does not fit the 8-character"):
-        keyword_deck(mesh, node_offset=10 ** 8 - 1)
+        write(mesh, str(tmp_path / "big.k"), node_offset=10 ** 8 - 1)
+    assert not (tmp_path / "big.k").exists()
 
 
 def test_failed_write_leaves_nothing(mesh, tmp_path):
     target = tmp_path / "bag.k"
     target.write_text("good old deck\n")
     with pytest.raises(AirbagFoldError):
-        write_keyword(mesh, str(target), node_offset=10 ** 8)
+        write(mesh, str(target), node_offset=10 ** 8)
     assert target.read_text() == "good old deck\n"
     assert os.listdir(tmp_path) == ["bag.k"]
-    with pytest.raises(FileNotFoundError, match="does not exist"):
-        write_keyword(mesh, str(tmp_path / "no" / "bag.k"))
+    with pytest.raises(AirbagFoldError, match="does not exist"):
+        write(mesh, str(tmp_path / "no" / "bag.k"))

@@ -7,7 +7,7 @@ import numpy as np
 
 from .geometry import element_areas, element_normals, element_side_lengths
 
-# Fabric defaults (DESIGN.md): E = 0.3 GPa, rho = 900 kg/m^3, nu = 0.3.
+# Fabric defaults (the Check's and the inflation's): E = 0.3 GPa, rho = 900 kg/m^3, nu = 0.3.
 FABRIC_E = 300.0        # MPa
 FABRIC_RHO = 9.0e-10    # t/mm^3
 FABRIC_NU = 0.3

@@ -22,11 +22,13 @@ the relaxed elements' total area.
 Method: Levenberg-Marquardt with sparse direct solves (scipy), the bounds kept by
 projection, the dense area row by Sherman-Morrison.  The problem is stiff (rim edges one
 gap long beside panel edges of the element size) and its conditioning worsens with mesh
-refinement, which is where gradient methods lose: `benchmarks/fold_benchmark.py
---relax-solver nlopt` runs the same objective with nlopt's bound-constrained L-BFGS.
+refinement, which is where gradient methods lose (nlopt's bound-constrained L-BFGS on the
+same objective took three to five times as long: docs/benchmarks.md).
 A relaxation that raises the worst strain of the edges it touches by more than a quarter
 is dropped.
 """
+from dataclasses import dataclass
+
 import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.linalg import splu
@@ -42,8 +44,6 @@ WORST_STRAIN_GROWTH = 1.25  # a relaxation may raise the worst strain by this fa
 STRAIN_SCALE = 0.1          # strains beyond this weigh like their square (see residuals)
 JOINT_WEIGHT = 5.0          # weight of the edges of joints (rim strip) against panel edges
 AREA_WEIGHT = 1e2           # weight of the relative area change of the relaxed fabric
-SOLVER = "lm"               # Levenberg-Marquardt; "nlopt": nlopt's L-BFGS
-NLOPT_EVALUATIONS = 400
 
 
 def element_segments(elements, n_nodes):
@@ -63,17 +63,27 @@ def corner_triangles(elements):
     return corners, np.concatenate([tri] + [quad] * 4)
 
 
-def relax(positions, reference, elements, free, tangent, arc, arc_bounds, along, level,
-          orientation, max_shift, solver=None):
-    """New positions with the `free` nodes relaxed on their surfaces, and a summary.
+@dataclass
+class SlideSurfaces:
+    """Where the free nodes may slide: on their layers' surfaces, across the line by arc
+    length within bounds and along it."""
+    tangent: np.ndarray         # (n, 3) unit vector of increasing arc length at each node
+    arc: np.ndarray             # (n,) developed coordinate across the line, mm
+    arc_bounds: np.ndarray      # (n, 2) its limits (equal: the node keeps its arc length)
+    along: np.ndarray           # (3,) unit vector of the fold line
+    level: np.ndarray           # (m,) bool, elements of one layer (kept from inverting in
+                                # the developed (a, v) plane)
+    orientation: np.ndarray     # (m,) +1/-1, the sign their (a, v) area had before the fold
+    max_shift: float            # mm, the farthest a node may slide
 
-    positions, reference: (n, 3); elements: (m, 4), -1 for a triangle's fourth node.
-    free: (n,) bool.  tangent: (n, 3) unit vector of increasing arc length at each node.
-    arc: (n,) developed coordinate across the line; arc_bounds: (n, 2) its limits for free
-    nodes (equal limits: the node keeps its arc length).  along: unit vector of the line.
-    level: (m,) bool, elements of one layer (checked for inversion in the (a, v) plane);
-    orientation: (m,) +1/-1, the sign their (a, v) area had before the fold.
-    max_shift: mm, the farthest a node may slide.  solver: "lm" or "nlopt" (SOLVER)."""
+
+def relax(positions, reference, elements, free, surfaces):
+    """New positions with the `free` nodes relaxed on their `surfaces` (SlideSurfaces), and
+    a summary.  positions, reference: (n, 3); elements: (m, 4), -1 for a triangle's fourth
+    node; free: (n,) bool."""
+    tangent, arc, arc_bounds, along = (surfaces.tangent, surfaces.arc, surfaces.arc_bounds,
+                                       surfaces.along)
+    level, orientation, max_shift = surfaces.level, surfaces.orientation, surfaces.max_shift
     n = len(positions)
     if not free.any():
         return positions, {"relaxed_nodes": 0}
@@ -176,8 +186,7 @@ def relax(positions, reference, elements, free, tangent, arc, arc_bounds, along,
     x0 = np.zeros(k)
     res, r_area, _, _ = residuals(x0)
     before = float(res @ res) + r_area ** 2
-    solve = _levenberg_marquardt if (solver or SOLVER) == "lm" else _nlopt_lbfgs
-    x, energy, solves = solve(residuals, x0, lower, upper)
+    x, energy, solves = _levenberg_marquardt(residuals, x0, lower, upper)
     out, _, _ = place(x)
     # least squares may buy many small strains with a few large ones: a relaxation that
     # raises the worst strain of the edges it touches markedly is not kept
@@ -235,33 +244,6 @@ def _levenberg_marquardt(residuals, x, lower, upper):
             break
         res, r_area, jac, area_row = residuals(x, True)
     return x, energy, solves
-
-
-def _nlopt_lbfgs(residuals, x, lower, upper):
-    """The same objective by nlopt's bound-constrained L-BFGS (for comparison: see the
-    module doc and benchmarks/relax_benchmark.py); returns x, objective, evaluations."""
-    import nlopt
-
-    def objective(y, grad):
-        res, r_area, jac, area_row = residuals(y, grad.size > 0)
-        if grad.size:
-            grad[:] = 2.0 * (jac.T @ res + area_row * r_area)
-        return float(res @ res) + r_area ** 2
-
-    opt = nlopt.opt(nlopt.LD_LBFGS, len(x))
-    opt.set_lower_bounds(lower)
-    opt.set_upper_bounds(upper)
-    opt.set_min_objective(objective)
-    opt.set_maxeval(NLOPT_EVALUATIONS)
-    opt.set_ftol_rel(CONVERGED)
-    start = objective(x, np.zeros(0))
-    try:
-        y = opt.optimize(x)
-    except nlopt.RoundoffLimited:
-        y = x
-    value = objective(y, np.zeros(0))
-    return (y, value, opt.get_numevals()) if value < start else (x, start,
-                                                                 opt.get_numevals())
 
 
 def _edge_strain_figures(positions, reference, edges):

@@ -4,7 +4,8 @@ from ..adapters import bag_shape
 from ..core.errors import AirbagFoldError
 from ..core.limits import check_gap
 from ..core.parameters import BAG
-from .base import FeatureProxy, add_parameter_property, add_property, property_value
+from .base import (FeatureProxy, add_parameter_property, add_property, errors_named,
+                   property_value)
 
 
 class Bag(FeatureProxy):
@@ -26,10 +27,8 @@ class Bag(FeatureProxy):
         gap = property_value(obj, BAG["gap"])
         top = bag_shape.outline_wire(obj.Outline)
         bottom = bag_shape.outline_wire(obj.BottomOutline) if obj.BottomOutline else top
-        try:
+        with errors_named(obj):
             check_gap(gap, min(bag_shape.wire_extent(top), bag_shape.wire_extent(bottom)))
-        except AirbagFoldError as exc:
-            raise AirbagFoldError(f"{obj.Label}: {exc}") from None
         shell = bag_shape.bag_shell(top, bottom, gap)
         obj.Shape = shell
         obj.FabricArea = shell.Area

@@ -48,6 +48,18 @@ class FeatureProxy(Stateless):
         restore_hooks.run(obj)
 
 
+@contextmanager
+def errors_named(obj):
+    """Within it, an AirbagFoldError gets the object's label in front (once), so that the
+    report view and the tree say which feature failed."""
+    try:
+        yield
+    except AirbagFoldError as exc:
+        message = str(exc)
+        raise AirbagFoldError(message if message.startswith(f"{obj.Label}: ")
+                              else f"{obj.Label}: {message}") from None
+
+
 def add_property(obj, type_id, name, group, doc, default=None, read_only=False, hidden=False):
     """Add a property unless present; returns True when it was added."""
     if name in obj.PropertiesList:
@@ -213,6 +225,21 @@ def base_mesh(obj):
     if mesh is None:
         raise AirbagFoldError(f"{obj.Label}: the Base '{obj.Base.Label}' has no mesh")
     return mesh
+
+
+# the figures every mesh result shows (store_mesh_result sets them): name, type, tooltip
+RESULT_PROPERTIES = (
+    ("AreaChange", "App::PropertyFloat", "Fabric area change against the unfolded bag, percent"),
+    ("LayerCount", "App::PropertyInteger", "Distinct heights of flat layers"),
+    ("Extent", "App::PropertyVector", "Size of the folded package along X, Y, Z (mm)"),
+    ("NodeCount", "App::PropertyInteger", "Nodes"),
+    ("ElementCount", "App::PropertyInteger", "Shell elements"))
+
+
+def add_result_properties(obj):
+    """The read-only Result properties store_mesh_result fills."""
+    for name, type_id, doc in RESULT_PROPERTIES:
+        add_property(obj, type_id, name, "Result", doc, read_only=True)
 
 
 def store_mesh_result(obj, mesh):

@@ -12,11 +12,10 @@ import FreeCAD
 import numpy as np
 
 from ..core.check import CheckSpec, check_mesh
-from ..core.errors import AirbagFoldError
 from ..core.parameters import CHECK
 from ..core.quality_limits import ResultLimits, flat_time_step, solver_readiness
 from .base import (FeatureProxy, LayeredMeshStore, add_parameter_property, add_property,
-                   base_mesh, property_value, upstream_bag_mesh)
+                   base_mesh, errors_named, property_value, upstream_bag_mesh)
 
 # (property, type, documentation, figure getter)
 RESULTS = (
@@ -122,10 +121,8 @@ class Check(FeatureProxy):
         mesh = base_mesh(obj)
         spec = self.spec(obj)
         started = time.perf_counter()
-        try:
+        with errors_named(obj):
             figures, _, offending = check_mesh(mesh, spec)
-        except AirbagFoldError as exc:
-            raise AirbagFoldError(f"{obj.Label}: {exc}") from None
         bag_mesh = upstream_bag_mesh(obj.Base)
         if bag_mesh is not None:
             limits = ResultLimits(E=spec.E, rho=spec.rho, nu=spec.nu)

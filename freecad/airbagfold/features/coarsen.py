@@ -15,7 +15,8 @@ from ..core.parameters import COARSEN
 from ..core.quality import characteristic_length
 from ..meshing.script_mesher import script_mesher
 from .base import (FeatureProxy, LayeredMeshStore, add_parameter_property, add_property,
-                   base_mesh, property_value, stage_messages, store_mesh_result)
+                   add_result_properties, base_mesh, errors_named, property_value,
+                   stage_messages, store_mesh_result)
 
 PROPERTY_TYPES = {"target_size": "App::PropertyLength",
                   "bend_rows": "App::PropertyIntegerConstraint",
@@ -42,16 +43,11 @@ class Coarsen(FeatureProxy):
         for name, type_id in PROPERTY_TYPES.items():
             add_parameter_property(obj, type_id, COARSEN[name], "Coarsen")
         LayeredMeshStore.add_property(obj)
+        add_result_properties(obj)
         for name, kind, doc in (
-                ("AreaChange", "App::PropertyFloat", "Fabric area change against the "
-                 "unfolded bag, percent"),
                 ("ElementsBefore", "App::PropertyInteger", "Shell elements of the Base"),
-                ("ElementCount", "App::PropertyInteger", "Shell elements after coarsening"),
-                ("NodeCount", "App::PropertyInteger", "Nodes after coarsening"),
                 ("MinCharacteristicLength", "App::PropertyFloat",
                  "Least characteristic length (area / longest side) of panel elements, mm"),
-                ("LayerCount", "App::PropertyInteger", "Distinct heights of flat layers"),
-                ("Extent", "App::PropertyVector", "Size of the package along X, Y, Z (mm)"),
                 ("CoarsenSeconds", "App::PropertyFloat", "Time the last recompute took (s)")):
             add_property(obj, kind, name, "Result", doc, read_only=True)
 
@@ -72,14 +68,10 @@ class Coarsen(FeatureProxy):
         base = base_mesh(obj)
         spec = self.spec(obj)
         started = time.perf_counter()
-        try:
+        with errors_named(obj):
             mesh, _ = coarsen(base, spec,
                               mesh_scripts=script_mesher(gmsh_mesher.gmsh_command()),
                               progress=stage_messages(obj.Label))
-        except AirbagFoldError as exc:
-            message = str(exc)
-            raise AirbagFoldError(message if message.startswith(obj.Label)
-                                  else f"{obj.Label}: {message}") from None
         obj.CoarsenSeconds = time.perf_counter() - started
         store_mesh_result(obj, mesh)
         obj.ElementsBefore = base.n_elements

@@ -11,12 +11,12 @@ import time
 
 import FreeCAD
 
-from ..core.errors import AirbagFoldError
 from ..core.fold import FoldSpec, fold
 from ..core.parameters import FOLD
 from . import fold_line
 from .base import (FeatureProxy, LayeredMeshStore, add_parameter_property, add_property,
-                   base_mesh, property_value, store_mesh_result)
+                   add_result_properties, base_mesh, errors_named, property_value,
+                   store_mesh_result)
 
 # the fold parameters held by properties of their own kind (Point and Direction are vectors)
 PROPERTY_TYPES = {"width": "App::PropertyLength", "side": "App::PropertyEnumeration",
@@ -42,18 +42,9 @@ class Fold(FeatureProxy):
         for name, type_id in PROPERTY_TYPES.items():
             add_parameter_property(obj, type_id, FOLD[name], "Fold")
         LayeredMeshStore.add_property(obj)
-        add_property(obj, "App::PropertyFloat", "AreaChange", "Result",
-                     "Fabric area change against the unfolded bag, percent", read_only=True)
-        add_property(obj, "App::PropertyInteger", "LayerCount", "Result",
-                     "Distinct heights of flat layers", read_only=True)
-        add_property(obj, "App::PropertyVector", "Extent", "Result",
-                     "Size of the folded package along X, Y, Z (mm)", read_only=True)
+        add_result_properties(obj)
         add_property(obj, "App::PropertyFloat", "FoldSeconds", "Result",
                      "Time the last recompute of this fold took (s)", read_only=True)
-        add_property(obj, "App::PropertyInteger", "NodeCount", "Result", "Nodes",
-                     read_only=True)
-        add_property(obj, "App::PropertyInteger", "ElementCount", "Result", "Shell elements",
-                     read_only=True)
 
     def onDocumentRestored(self, obj):
         super().onDocumentRestored(obj)
@@ -75,10 +66,8 @@ class Fold(FeatureProxy):
         source = obj.LineSource
         if not source:
             return
-        try:
+        with errors_named(obj):
             point, direction = fold_line.resolve(source[0], source[1])
-        except AirbagFoldError as exc:
-            raise AirbagFoldError(f"{obj.Label}: {exc}") from None
         if (point - obj.Point).Length > 1e-9:
             obj.Point = point
         if (direction - obj.Direction).Length > 1e-12:
@@ -89,9 +78,7 @@ class Fold(FeatureProxy):
         base = base_mesh(obj)
         spec = self.spec(obj)
         started = time.perf_counter()
-        try:
+        with errors_named(obj):
             mesh = fold(base, spec)
-        except AirbagFoldError as exc:
-            raise AirbagFoldError(f"{obj.Label}: {exc}") from None
         obj.FoldSeconds = time.perf_counter() - started
         store_mesh_result(obj, mesh)

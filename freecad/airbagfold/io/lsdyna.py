@@ -89,19 +89,7 @@ def deck_text(numbered):
     return "\n".join(out) + "\n"
 
 
-def keyword_deck(mesh, title=None, node_offset=None, element_offset=None, options=None,
-                 **values):
-    """The deck of a LayeredMesh as a string; options as ExportOptions fields."""
-    options = ExportOptions.of(options, title=title, node_offset=node_offset,
-                               element_offset=element_offset, **values)
-    return deck_text(number(mesh, options))
-
-
 def write(mesh, path, options):
     """Write the deck of `mesh` to `path` atomically (no half-written file on failure)."""
     return write_text(path, deck_text(number(mesh, options)))
 
-
-def write_keyword(mesh, path, **values):
-    """Write the deck to `path` atomically; keyword options as in keyword_deck."""
-    return write_text(path, keyword_deck(mesh, **values))

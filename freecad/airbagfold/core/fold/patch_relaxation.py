@@ -8,7 +8,7 @@ import numpy as np
 
 from ..geometry import element_side_strains
 from ..layered_mesh import KIND_RIM
-from ..relax import relax
+from ..relax import SlideSurfaces, relax
 from ..topology import element_any
 from .spec import RELAX_RINGS, RELAX_STRAIN, SNAP_ROWS
 
@@ -70,6 +70,7 @@ def relax_patches(folded, max_shift):
     # earlier bends keep their shape: their nested layers would slide into each other
     held = ~level & (cut.kind != KIND_RIM)
     free[el[held][valid[held]]] = False
-    out, _ = relax(positions, cut.reference, el, free, tangent, arc,
-                   np.stack([lower, upper], axis=1), d, level, sign, max_shift)
+    surfaces = SlideSurfaces(tangent, arc, np.stack([lower, upper], axis=1), d, level, sign,
+                             max_shift)
+    out, _ = relax(positions, cut.reference, el, free, surfaces)
     return out
