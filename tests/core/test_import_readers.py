@@ -10,7 +10,7 @@ import pytest
 from freecad.airbagfold.core.bag_assembly import assemble_bag
 from freecad.airbagfold.core.errors import AirbagFoldError
 from freecad.airbagfold.io.abaqus import deck_text as abaqus_text
-from freecad.airbagfold.io.lsdyna import write_keyword
+from freecad.airbagfold.io import formats
 from freecad.airbagfold.io.mesh_import import import_format_of, read_mesh
 from freecad.airbagfold.io.numbering import number
 from freecad.airbagfold.io.options import ExportOptions
@@ -62,7 +62,7 @@ def test_free_format_i10_and_thickness_cards(tmp_path):
 def test_our_own_deck_reads_back_as_written(tmp_path):
     pos, el = two_panels(4, 3, 40.0, 30.0, 0.4)
     bag = assemble_bag(pos, el, gap=0.4, size=10.0)
-    path = write_keyword(bag, str(tmp_path / "own.k"), node_offset=500, element_offset=70)
+    path = formats.write(bag, str(tmp_path / "own.k"), node_offset=500, element_offset=70)
     mesh = read_mesh(path)
     assert mesh.node_ids.tolist() == list(range(501, 501 + bag.n_nodes))
     assert mesh.element_ids.tolist() == list(range(71, 71 + bag.n_elements))

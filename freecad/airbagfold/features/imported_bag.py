@@ -15,7 +15,7 @@ from ..core.imported_bag import layered_bag
 from ..core.parameters import IMPORT
 from ..io.mesh_import import IMPORT_FORMATS, read_mesh
 from .base import (FeatureProxy, LayeredMeshStore, add_parameter_property, add_property,
-                   property_value, store_mesh_result)
+                   add_result_properties, errors_named, property_value, store_mesh_result)
 
 AUTOMATIC = "auto"          # the Format that tells the format by the file's extension
 FORMAT_CHOICES = [AUTOMATIC] + list(IMPORT_FORMATS)
@@ -40,6 +40,7 @@ class ImportedBag(FeatureProxy):
             obj.Format = AUTOMATIC
         add_parameter_property(obj, "App::PropertyLength", IMPORT["gap"], "Airbag Fold")
         LayeredMeshStore.add_property(obj)
+        add_result_properties(obj)
         for name, kind, doc in (
                 ("Layout", "App::PropertyString",
                  "The layout found: rim strip (panels apart, joined by a strip) or shared "
@@ -48,12 +49,7 @@ class ImportedBag(FeatureProxy):
                 ("ElementSize", "App::PropertyLength",
                  "Median element side of the imported mesh (what a Coarsen takes as its "
                  "target size by default)"),
-                ("NodeCount", "App::PropertyInteger", "Nodes"),
-                ("ElementCount", "App::PropertyInteger", "Shell elements"),
-                ("MeshArea", "App::PropertyArea", "Area of all shell elements"),
-                ("AreaChange", "App::PropertyFloat", "Area change against the reference, %"),
-                ("LayerCount", "App::PropertyInteger", "Distinct heights of flat layers"),
-                ("Extent", "App::PropertyVector", "Size of the bag along X, Y, Z (mm)")):
+                ("MeshArea", "App::PropertyArea", "Area of all shell elements")):
             add_property(obj, kind, name, "Result", doc, read_only=True)
 
     def bag(self, obj):
@@ -64,10 +60,8 @@ class ImportedBag(FeatureProxy):
         if not obj.File:
             raise AirbagFoldError(f"{obj.Label}: no File is set")
         gap = property_value(obj, IMPORT["gap"])
-        try:
+        with errors_named(obj):
             mesh, summary = import_mesh(obj.File, obj.Format, gap)
-        except AirbagFoldError as exc:
-            raise AirbagFoldError(f"{obj.Label}: {exc}") from None
         store_mesh_result(obj, mesh)
         obj.Layout = summary.layout
         obj.PanelGap = summary.gap
