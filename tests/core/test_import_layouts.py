@@ -4,6 +4,7 @@ the ids carried through folds and coarsening and written in every format."""
 import os
 import sys
 
+import meshio
 import numpy as np
 import pytest
 
@@ -13,12 +14,13 @@ from freecad.airbagfold.core.bag_assembly import assemble_bag
 from freecad.airbagfold.core.coarsen import CoarsenSpec, coarsen
 from freecad.airbagfold.core.errors import AirbagFoldError
 from freecad.airbagfold.core.fold import FoldSpec, fold
-from freecad.airbagfold.core.geometry import element_areas
+from freecad.airbagfold.core.geometry import element_areas, element_vector_areas
 from freecad.airbagfold.core.imported_bag import ImportedMesh, layered_bag
 from freecad.airbagfold.core.layered_mesh import (KIND_RIM, PART_BOTTOM, PART_RIM, PART_TOP,
                                                    LayeredMesh)
 from freecad.airbagfold.core.mesh_ids import carry_ids
 from freecad.airbagfold.io import formats
+from freecad.airbagfold.io.mesh_import import read_mesh
 from freecad.airbagfold.meshing.script_mesher import script_mesher
 from meshes import shared_seam_panels, two_panels
 
@@ -58,6 +60,35 @@ def test_a_rim_strip_bag_comes_back_as_the_bag_mesh_it_was():
     assert np.array_equal(mesh.part, bag.part) and np.array_equal(mesh.kind, bag.kind)
     assert mesh.ids.node.tolist() == list(range(1000, 1000 + bag.n_nodes))
     assert np.array_equal(mesh.ids.part, parts)
+
+
+def test_a_rim_strip_bag_written_by_meshio_with_elements_facing_any_way_comes_out_outward(
+        tmp_path):
+    pos, el = two_panels(6, 4, 60.0, 40.0, GAP)
+    bag = assemble_bag(pos, el, gap=GAP, size=10.0)
+    flipped = topology.flip_elements(bag.elements, np.arange(bag.n_elements) % 3 == 0)
+    quads = flipped[:, 3] >= 0
+    cells = [("quad", flipped[quads]), ("triangle", flipped[~quads][:, :3])]
+    parts = bag.part.astype(np.int64) + 20
+    path = str(tmp_path / "bag.bdf")
+    meshio.write(path, meshio.Mesh(bag.positions, [c for c in cells if len(c[1])],
+                                   cell_data={"nastran:ref": [parts[quads], parts[~quads]][
+                                       :sum(1 for c in cells if len(c[1]))]}),
+                 file_format="nastran")
+    mesh, summary = layered_bag(read_mesh(path), gap=GAP)
+    assert summary.layout == "rim strip"
+    assert_closed_outward(mesh)
+    nz = element_vector_areas(mesh.positions, mesh.elements)[:, 2]
+    assert (nz[mesh.part == PART_TOP] > 0).all() and (nz[mesh.part == PART_BOTTOM] < 0).all()
+    assert sorted(set(mesh.ids.part.tolist())) == [21, 22, 23]
+
+
+def test_a_gap_too_large_for_the_bag_and_a_bag_in_metres_are_refused(seam_bag):
+    with pytest.raises(AirbagFoldError, match=r"test.k: Gap 20 mm is too large for the bag"):
+        layered_bag(seam_bag, gap=20.0)
+    pos, el, panel = shared_seam_panels(6, 4, 0.6, 0.4)
+    with pytest.raises(AirbagFoldError, match=r"the bag is 0.72\d* mm across; .*is the unit mm"):
+        layered_bag(imported(pos, el, np.where(panel == 0, 1, 2)), gap=GAP)
 
 
 def test_a_shared_seam_bag_is_set_apart_by_the_gap_with_a_rim_strip(seam_bag):

@@ -18,6 +18,7 @@ import numpy as np
 from .bag_assembly import check_closed_bag, rim_strip
 from .errors import AirbagFoldError
 from .geometry import element_side_lengths, element_vector_areas
+from .limits import check_extent, check_gap
 from .layered_mesh import KIND_FLAT, KIND_RIM, PART_BOTTOM, PART_RIM, PART_TOP, LayeredMesh
 from .mesh_ids import MeshIds
 from .topology import boundary_loops, directed_edges, edge_incidence, flip_elements
@@ -135,11 +136,18 @@ def orient_like_neighbours(elements, n_nodes, fixed):
     neighbours, spreading from the `fixed` elements (a mask) across shared edges."""
     elements = elements.copy()
     done = fixed.copy()
-    pairs, owner = directed_edges(elements)
+    # only the loose elements and the fixed ones beside them take part
+    loose_nodes = np.zeros(n_nodes, dtype=bool)
+    loose = elements[~fixed]
+    loose_nodes[loose[loose >= 0]] = True
+    near = ~fixed | np.any((elements >= 0) & loose_nodes[np.maximum(elements, 0)], axis=1)
+    pairs, owner = directed_edges(elements[near])
+    owner = np.flatnonzero(near)[owner]
     edge = {}
     for (a, b), o in zip(pairs.tolist(), owner.tolist()):
         edge.setdefault((min(a, b), max(a, b)), []).append(o)
-    front = list(np.flatnonzero(done))
+    done[~near] = True
+    front = list(np.flatnonzero(near & fixed))
     while front:
         nxt = []
         for e in front:
@@ -281,6 +289,7 @@ def layered_bag(imported, gap):
     imported, free = _drop_free_nodes(imported)
     _check_closed(imported)
     extent = float(np.linalg.norm(np.ptp(imported.positions, axis=0)))
+    check_extent(extent, f"{imported.source}: the bag")
     tolerance = FLAT_TOLERANCE * extent
     # a bag whose panels already lie parallel to XY keeps its X, Y and Z directions
     z = imported.positions[:, 2]
@@ -308,6 +317,11 @@ def layered_bag(imported, gap):
             _fail(imported, f"gap {gap:g} mm is too small for a bag {extent:g} mm across")
         mesh = _shared_seam_layout(imported, p, gap, size, tolerance)
         layout = "shared seam"
+    span = np.ptp(mesh.positions[:, :2], axis=0)
+    try:
+        check_gap(gap, float(span.min()))
+    except AirbagFoldError as exc:
+        _fail(imported, str(exc))
     check_closed_bag(mesh, tolerance=1e-3 * min(gap, size))
     summary = ImportSummary(layout, float(gap), size,
                             tuple(int(v) for v in np.unique(mesh.ids.part[mesh.part == PART_BOTTOM])),
