@@ -74,10 +74,30 @@ class MeshIds:
                    tuple((int(pid), name) for pid, name in names), int(top[0]), int(top[1]))
 
 
-def _element_keys(elements, node_ids):
-    """Each element's node ids sorted (a triangle padded with 0), as rows."""
-    ids = np.where(elements >= 0, node_ids[np.maximum(elements, 0)], 0)
-    return np.sort(ids, axis=1)
+def _element_keys(elements, node_ids, ranks):
+    """Each element's nodes as ranks in `ranks` (sorted node ids), sorted, a triangle
+    padded with -1 first: (m, 4)."""
+    dense = np.searchsorted(ranks, node_ids)
+    rows = np.where(elements >= 0, dense[np.maximum(elements, 0)], -1)
+    return np.sort(rows, axis=1)
+
+
+def _same_elements(base_rows, rows):
+    """For each row of `rows`, the first row of `base_rows` with the same nodes, or -1:
+    the first three sorted nodes packed in one int64 (21 bits each), the last compared."""
+    def packed(r):
+        r = r.astype(np.int64) + 1
+        return (r[:, 1] << 42) | (r[:, 2] << 21) | r[:, 3]
+
+    base_key, key = packed(base_rows), packed(rows)
+    order = np.argsort(base_key, kind="stable")
+    sorted_key = base_key[order]
+    at = np.minimum(np.searchsorted(sorted_key, key), max(len(order) - 1, 0))
+    if not len(order):
+        return -np.ones(len(rows), dtype=np.int64)
+    found = order[at]
+    same = (sorted_key[at] == key) & (base_rows[found, 0] == rows[:, 0])
+    return np.where(same, found, -1)
 
 
 def _reference_centroids(mesh):
@@ -110,14 +130,11 @@ def carry_ids(mesh, base):
     node_top = max(ids.node_top, int(node.max()) if len(node) else 0)
 
     # elements: the same nodes are the same element
-    base_keys = _element_keys(base.elements, ids.node)
-    keys = _element_keys(mesh.elements, node)
-    both = np.concatenate([base_keys, keys])
-    _, inverse = np.unique(both, axis=0, return_inverse=True)
-    inverse = inverse.ravel()
-    base_of_key = np.full(inverse.max() + 1 if len(inverse) else 0, -1, dtype=np.int64)
-    base_of_key[inverse[:len(base_keys)][::-1]] = np.arange(len(base_keys))[::-1]
-    match = base_of_key[inverse[len(base_keys):]]
+    ranks = np.union1d(ids.node, node)
+    if len(ranks) >= 1 << 21:
+        raise AirbagFoldError(f"{len(ranks)} nodes: too many to carry ids through")
+    match = _same_elements(_element_keys(base.elements, ids.node, ranks),
+                           _element_keys(mesh.elements, node, ranks))
     element = np.where(match >= 0, ids.element[np.maximum(match, 0)], 0)
     part = np.where(match >= 0, ids.part[np.maximum(match, 0)], 0)
     _, first = np.unique(np.where(element > 0, element, -np.arange(1, len(element) + 1)),
