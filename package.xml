@@ -29,4 +29,5 @@
   <depend type="python">scipy</depend>
   <depend type="python">nlopt</depend>
   <depend type="python">openmesh</depend>
+  <depend type="python">meshio</depend>
 </package>

@@ -17,7 +17,7 @@ apt_pins=(
   "python3-pytest 7.2.1"
   "python3-hypothesis 6.67.1"
   "python3-matplotlib 3.6.3"
-  "python3-meshio 7.0.0"          # tests: reads the Abaqus, Nastran and VTK exports back
+  "python3-meshio 7.0.0"          # runtime: imported Nastran/VTK/Gmsh/MED bag meshes; tests: reads exports back
   "python3-pip 23.0.1"
   "xvfb 2:21.1.7"
   "xauth 1:1.1.2"

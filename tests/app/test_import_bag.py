@@ -287,3 +287,14 @@ def test_a_plan_with_a_bad_mesh_writes_nothing(foreign, tmp_path):
         load_plan(plan_of(folder, {"file": os.path.basename(bad), "format": "ansa"}))
     with pytest.raises(PlanError, match=r"plan.mesh: not used with plan.bag.mesh"):
         load_plan(plan_of(folder, {"file": os.path.basename(bad)}, mesh={"size": 10}))
+
+
+def test_the_example_plan_runs(tmp_path):
+    report = run_plan(os.path.join(REPO, "examples", "imported_bag.json"), str(tmp_path),
+                      pictures=False)
+    assert [s["label"] for s in report["steps"]] == ["ImportedBag", "Fold001", "Fold002",
+                                                     "Coarsen"]
+    assert report["closed"] and abs(report["area_change_percent"]) <= 0.05
+    nodes, shells, parts, _ = read_deck(str(tmp_path / "imported_bag.k"))
+    assert parts == {FRONT: "front panel", REAR: "rear panel", REAR + 1: "rim"}
+    assert min(nodes) == NODE_BASE + 3 and min(shells) == ELEMENT_BASE
