@@ -146,15 +146,49 @@ def test_the_radioss_deck_has_the_same_ids(paper_run):
     assert int(first[:10]) in nodes
 
 
-def test_fidelity_figures_of_the_imported_bag(paper_run):
-    """The demo's figures, on a foreign mesh (printed; the demo's own targets:
-    tests/app/test_fidelity.py)."""
-    report, deck, _ = paper_run
-    figures = deck_fidelity(deck)
+@pytest.fixture(scope="module")
+def fidelity(paper_run):
+    return deck_fidelity(paper_run[1])
+
+
+def test_the_imported_bag_is_ready_for_the_solver(paper_run, fidelity):
+    report = paper_run[0]
     print("imported bag, four folds, coarsened:", json.dumps(
-        {k: round(v, 3) for k, v in figures.items() if isinstance(v, float)}))
+        {k: round(v, 3) for k, v in fidelity.items() if isinstance(v, float)}))
     print("solver readiness:", json.dumps(report["solver_readiness"]))
-    assert figures["stretch_max"] >= 0 and report["solver_readiness"]["flat_time_step_s"] > 0
+    assert report["solver_readiness"]["added_mass_percent"] <= 0.1
+
+
+def _target(figure, limit, measured):
+    return pytest.mark.xfail(strict=True, reason=f"issue 17's {figure} <= {limit} on the "
+                             f"imported disc (shared seam set apart, four folds, coarsened "
+                             f"without re-mesh): {measured}; the demo's own: "
+                             "tests/app/test_fidelity.py")
+
+
+@_target("fabric with an edge |e| > 5 %", "1 % of the area", "7.9 %")
+def test_little_imported_fabric_strained_over_5_percent(fidelity):
+    assert fidelity["share_over_5"] <= 1.0
+
+
+@_target("fabric with an edge |e| > 1 %", "15 % of the area", "25.6 %")
+def test_most_imported_fabric_strained_under_1_percent(fidelity):
+    assert fidelity["share_over_1"] <= 15.0
+
+
+@_target("largest stretch anywhere", "30 %", "124.1 %")
+def test_no_imported_edge_stretched_over_30_percent(fidelity):
+    assert fidelity["stretch_max"] <= 30.0
+
+
+@_target("stretch of the rim part's edges", "10 %", "43.6 %")
+def test_imported_rim_stretched_at_most_10_percent(fidelity):
+    assert fidelity["rim_stretch_max"] <= 10.0
+
+
+@_target("99th percentile of |e| over all edges", "5 %", "32.1 %")
+def test_imported_strain_p99_at_most_5_percent(fidelity):
+    assert fidelity["abs_p99"] <= 5.0
 
 
 def test_nastran_written_by_meshio_imports_as_the_keyword_deck(foreign, doc):
