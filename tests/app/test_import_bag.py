@@ -332,3 +332,27 @@ def test_the_example_plan_runs(tmp_path):
     nodes, shells, parts, _ = read_deck(str(tmp_path / "imported_bag.k"))
     assert parts == {FRONT: "front panel", REAR: "rear panel", REAR + 1: "rim"}
     assert min(nodes) == NODE_BASE + 3 and min(shells) == ELEMENT_BASE
+
+
+def test_the_demo_bag_exported_and_imported_folds_as_the_demo(tmp_path, freecad):
+    """The paper's plan run on its own BagMesh, and on that BagMesh's deck imported back
+    (Coarsen with its re-mesh in both): the import adds nothing but the deck's rounding
+    (9 significant digits a coordinate)."""
+    demo_out, imported_out = tmp_path / "demo", tmp_path / "imported"
+    demo_out.mkdir()
+    imported_out.mkdir()
+    run_plan(PAPER, str(demo_out), pictures=False)
+    doc = freecad.openDocument(str(demo_out / "paper_case_study.FCStd"))
+    try:
+        flat = api.export(doc.getObject("BagMesh"), str(tmp_path / "demo_flat.k"))
+    finally:
+        freecad.closeDocument(doc.Name)
+    plan = plan_of(tmp_path, {"file": os.path.basename(flat)}, coarsen={"remesh": True})
+    run_plan(plan, str(imported_out), pictures=False)
+    demo = deck_fidelity(read_deck(str(demo_out / "paper_case_study.k")))
+    imported = deck_fidelity(read_deck(str(imported_out / "imported_bag.k")))
+    print("demo:", json.dumps({k: round(v, 3) for k, v in demo.items()}))
+    print("imported demo deck:", json.dumps({k: round(v, 3) for k, v in imported.items()}))
+    for key in ("stretch_max", "rim_stretch_max", "abs_p99", "share_over_1", "share_over_5",
+                "stretched_share_over_1", "area_change_p99"):
+        assert imported[key] == pytest.approx(demo[key], abs=0.5), key
