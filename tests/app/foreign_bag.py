@@ -119,6 +119,6 @@ def write_nastran_with_meshio(path, bag):
         cells.append(("triangle", np.array(tris, dtype=int)))
         data.append(np.array(tri_parts))
     # meshio's large-field GRID* takes at most 16 characters a coordinate: 6 decimals fit
-    meshio.write(path, meshio.Mesh(np.round(xyz, 6) + 0.0, cells, cell_data={"nastran:ref": data}),
-                 file_format="nastran")
+    mesh = meshio.Mesh(np.round(xyz, 6) + 0.0, cells, cell_data={"nastran:ref": data})
+    meshio.write(path, mesh, file_format="nastran")
     return path

@@ -87,7 +87,8 @@ def test_a_gap_too_large_for_the_bag_and_a_bag_in_metres_are_refused(seam_bag):
     with pytest.raises(AirbagFoldError, match=r"test.k: Gap 20 mm is too large for the bag"):
         layered_bag(seam_bag, gap=20.0)
     pos, el, panel = shared_seam_panels(6, 4, 0.6, 0.4)
-    with pytest.raises(AirbagFoldError, match=r"the bag is 0.72\d* mm across; .*is the unit mm"):
+    with pytest.raises(AirbagFoldError,
+                       match=r"the bag is 0.72\d* mm across; .*is the unit mm"):
         layered_bag(imported(pos, el, np.where(panel == 0, 1, 2)), gap=GAP)
 
 
@@ -118,7 +119,8 @@ def test_a_shared_seam_bag_is_set_apart_by_the_gap_with_a_rim_strip(seam_bag):
 def test_one_part_is_split_by_the_side_its_elements_face():
     pos, el, panel = shared_seam_panels(6, 4, 60.0, 40.0)
     mesh, summary = layered_bag(imported(pos, el, np.full(len(el), 3)), gap=GAP)
-    assert summary.layout == "shared seam" and summary.top_parts == summary.bottom_parts == (3,)
+    assert summary.layout == "shared seam"
+    assert summary.top_parts == summary.bottom_parts == (3,)
     assert (mesh.part[:len(el)] == np.where(panel == 0, PART_TOP, PART_BOTTOM)).all()
 
 

@@ -323,8 +323,8 @@ def layered_bag(imported, gap):
     except AirbagFoldError as exc:
         _fail(imported, str(exc))
     check_closed_bag(mesh, tolerance=1e-3 * min(gap, size))
-    summary = ImportSummary(layout, float(gap), size,
-                            tuple(int(v) for v in np.unique(mesh.ids.part[mesh.part == PART_BOTTOM])),
-                            tuple(int(v) for v in np.unique(mesh.ids.part[mesh.part == PART_TOP])),
-                            free)
-    return mesh, summary
+    def parts_of(code):
+        return tuple(int(v) for v in np.unique(mesh.ids.part[mesh.part == code]))
+
+    return mesh, ImportSummary(layout, float(gap), size, parts_of(PART_BOTTOM),
+                               parts_of(PART_TOP), free)

@@ -116,7 +116,8 @@ def carry_ids(mesh, base):
     if ids is None:
         return None
     # nodes: the same reference position is the same material point
-    dist, match = cKDTree(base.reference).query(mesh.reference, distance_upper_bound=SAME_NODE_MM)
+    dist, match = cKDTree(base.reference).query(mesh.reference,
+                                                distance_upper_bound=SAME_NODE_MM)
     found = np.isfinite(dist)
     node = np.zeros(mesh.n_nodes, dtype=np.int64)
     node[found] = ids.node[match[found]]

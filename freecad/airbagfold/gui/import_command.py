@@ -8,12 +8,12 @@ import FreeCAD
 import FreeCADGui
 from PySide import QtGui
 
-from ..io.mesh_import import IMPORT_FILTERS
+from ..io.mesh_import import IMPORT_FILTERS, IMPORT_FORMATS
 from .command_base import Command
 
 PARAMETERS = "User parameter:BaseApp/Preferences/Mod/AirbagFold"
-ALL_MESHES = "Bag meshes (" + " ".join(
-    pattern for item in IMPORT_FILTERS for pattern in item[item.index("(") + 1:-1].split()) + ")"
+ALL_MESHES = "Bag meshes ({})".format(" ".join(
+    "*" + extension for _, extensions in IMPORT_FORMATS.values() for extension in extensions))
 
 
 def ask_mesh_file():
