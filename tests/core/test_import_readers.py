@@ -84,6 +84,8 @@ NODE_1 = fixed_node(*SQUARE[0])
     ("*KEYWORD\n*ELEMENT_SHELL_COMPOSITE\n1,1,1,2,3,4\n",
      "bad.k line 2: *ELEMENT_SHELL option COMPOSITE is not read"),
     ("*KEYWORD LONG=Y\n", "bad.k line 1: long format (LONG=Y) is not read"),
+    ("*KEYWORD\n*INCLUDE_TRANSFORM\nmesh.k\n", "bad.k line 2: *INCLUDE_TRANSFORM is not "
+                                                "followed"),
     ("*KEYWORD\n$ the mesh\n*INCLUDE\nmissing.k\n", "bad.k line 4: included file"),
     ("*KEYWORD\n*NODE\n" + NODE_1 + "\n*ELEMENT_SHELL\n1,1,1,2,3,4\n",
      "bad.k: element 1 uses node 2, which is not defined"),

@@ -51,11 +51,16 @@ class ImportBagMesh(Command):
         path = ask_mesh_file()
         if path is None:
             return
-        doc = FreeCAD.ActiveDocument or FreeCAD.newDocument("Airbag")
-        self.run(doc, [f"bag = api.add_imported_bag({path!r}, doc=App.getDocument("
-                       f"{doc.Name!r}))",
-                       "Gui.Selection.clearSelection()",
-                       "Gui.Selection.addSelection(bag)"])
+        doc = FreeCAD.ActiveDocument
+        created = doc is None
+        if created:
+            doc = FreeCAD.newDocument("Airbag")
+        made = self.run(doc, [f"bag = api.add_imported_bag({path!r}, doc=App.getDocument("
+                              f"{doc.Name!r}))",
+                              "Gui.Selection.clearSelection()",
+                              "Gui.Selection.addSelection(bag)"])
+        if made is None and created:        # nothing imported: no document left behind
+            FreeCAD.closeDocument(doc.Name)
 
 
 FreeCADGui.addCommand("AirbagFold_ImportBag", ImportBagMesh())

@@ -66,6 +66,9 @@ class _Keyword:
         if self.name != "INCLUDE" and flags.startswith("+"):
             line.fail("long format (20-character fields) is not read; write the deck in "
                       "standard format")
+        if self.name.startswith("INCLUDE_"):
+            line.fail(f"*{self.name} is not followed (only *INCLUDE is): the mesh it brings "
+                      "would be missing")
         self.wide = deck_wide or flags.startswith("%")
         self.extra = (_shell_extra(self.name, line)
                       if self.name.startswith("ELEMENT_SHELL") else 0)
