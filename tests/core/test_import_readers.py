@@ -142,6 +142,13 @@ def test_abaqus_sets_by_generate_and_an_include(tmp_path):
     assert mesh.part_ids.tolist() == [1, 1] and mesh.part_names == {1: "FRONT"}
 
 
+def test_abaqus_part_and_assembly_input_is_refused_by_line(tmp_path):
+    path = write(tmp_path / "assembly.inp", "*PART, NAME=BAG\n*END PART\n*ASSEMBLY, NAME=A\n"
+                                           "*INSTANCE, NAME=BAG-1, PART=BAG\n")
+    with pytest.raises(AirbagFoldError, match=r"assembly.inp line 4: part and assembly input"):
+        read_mesh(path)
+
+
 def test_nastran_written_by_meshio_keeps_grid_and_property_ids(tmp_path):
     points = np.array([p[1:] for p in SQUARE], dtype=float) * 1.2345
     cells = [("quad", np.array([[0, 1, 2, 3]])), ("triangle", np.array([[1, 4, 2]]))]

@@ -49,6 +49,9 @@ class _Reader:
             if text.startswith("*"):
                 mode = text[1:].split(",")[0].strip().upper()
                 options = _options(text)
+                if mode == "INSTANCE":
+                    line.fail("part and assembly input (*INSTANCE) is not read; write the "
+                              "input flat (without parts and instances)")
                 if mode == "INCLUDE":
                     name = options.get("INPUT", "").strip('"')
                     included = name if os.path.isabs(name) else os.path.join(
