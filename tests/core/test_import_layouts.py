@@ -146,6 +146,35 @@ def test_a_bag_off_the_xy_plane_is_laid_on_it():
     assert abs(mesh.positions[:, 2]).max() == pytest.approx(GAP)
 
 
+def test_a_bag_off_the_xy_plane_is_exported_in_its_own_frame_unless_asked(tmp_path):
+    pos, el, panel = shared_seam_panels(6, 4, 60.0, 40.0)
+    a = np.radians(30.0)
+    turn = np.array([[1, 0, 0], [0, np.cos(a), -np.sin(a)], [0, np.sin(a), np.cos(a)]])
+    moved = pos @ turn.T + np.array([5.0, 6.0, 700.0])
+    mesh, _ = layered_bag(imported(moved, el, np.where(panel == 0, 1, 2)), gap=GAP)
+    folded = fold(mesh, FoldSpec((10.0, 0.0), (0.0, 1.0), 4.0, "right", "clockwise"))
+    folded = folded.with_ids(carry_ids(folded, mesh))
+    mesh.save(str(tmp_path / "m.npz"))
+    assert LayeredMesh.load(str(tmp_path / "m.npz")).ids.frame == mesh.ids.frame
+    deck = READERS["k"](formats.write(folded, str(tmp_path / "deck.k")))
+    flat = READERS["k"](formats.write(folded, str(tmp_path / "flat.k"), frame="folding"))
+    where = {nid: k for k, nid in enumerate(folded.ids.node)}
+    bottom = [nid for nid in deck.nodes if nid < 1000 + len(pos)
+              and abs(folded.reference[where[nid], 2]) < 1e-9]
+    # the bottom panel's reference is the deck's own position; the folding frame's at z = 0
+    assert np.allclose([deck.reference[n] for n in bottom],
+                       [moved[n - 1000] for n in bottom], atol=1e-6)
+    assert np.allclose([flat.reference[n][2] for n in bottom], 0.0, atol=1e-9)
+    # a rigid motion: every edge as long in both
+    for eid, (_, poly) in list(deck.elements.items())[:40]:
+        for p, q in zip(poly, poly[1:] + poly[:1]):
+            assert np.linalg.norm(np.subtract(deck.nodes[p], deck.nodes[q])) == pytest.approx(
+                np.linalg.norm(np.subtract(flat.nodes[p], flat.nodes[q])), abs=1e-6)
+    # a bag given at z = 0 in XY has no frame of its own
+    assert layered_bag(imported(pos, el, np.where(panel == 0, 1, 2)), gap=GAP)[0].ids.frame \
+        is None
+
+
 def test_a_panel_that_is_not_flat_is_refused_naming_node_element_and_part():
     pos, el, panel = shared_seam_panels(6, 4, 60.0, 40.0)
     pos = pos.copy()

@@ -11,7 +11,7 @@ face (shared seam).  The bag is moved so that its panels lie parallel to XY, the
 panel at z = 0.  A mesh with open edges, edges shared by more than two elements, a panel
 that is not flat or that has an opening is refused, naming the node, element and part.
 """
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -323,6 +323,11 @@ def layered_bag(imported, gap):
     except AirbagFoldError as exc:
         _fail(imported, str(exc))
     check_closed_bag(mesh, tolerance=1e-3 * min(gap, size))
+    # where the folding frame's points were in the deck: (p + (0, 0, level)) @ R
+    if not (np.array_equal(rotation, np.eye(3)) and levels[0] == 0.0):
+        frame = tuple(rotation.ravel().tolist()) + (0.0, 0.0, float(levels[0]))
+        mesh = mesh.with_ids(replace(mesh.ids, frame=frame))
+
     def parts_of(code):
         return tuple(int(v) for v in np.unique(mesh.ids.part[mesh.part == code]))
 

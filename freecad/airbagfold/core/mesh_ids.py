@@ -28,6 +28,9 @@ class MeshIds:
     part_names: tuple      # ((part id, name), ...) of every part id that may appear
     node_top: int          # the largest node id given so far (new nodes go above it)
     element_top: int       # the largest element id given so far
+    # the deck's frame: 9 numbers of a rotation R (rows) and a shift s, the folding frame's
+    # point p being the deck's (p + s) @ R; None when the two frames are one
+    frame: tuple = None
 
     def __post_init__(self):
         for name in ("node", "element", "part"):
@@ -35,6 +38,8 @@ class MeshIds:
                                                                 dtype=np.int64))
         object.__setattr__(self, "part_names",
                            tuple((int(pid), str(name)) for pid, name in self.part_names))
+        if self.frame is not None:
+            object.__setattr__(self, "frame", tuple(float(v) for v in self.frame))
         object.__setattr__(self, "node_top", int(self.node_top))
         object.__setattr__(self, "element_top", int(self.element_top))
 
@@ -53,15 +58,25 @@ class MeshIds:
         if len(self.part) and self.part.min() < 1:
             raise AirbagFoldError(f"part id {self.part.min()} is not positive")
 
+    def to_deck_frame(self, points):
+        """Points of the folding frame in the frame of the deck the mesh came from."""
+        if self.frame is None:
+            return points
+        rotation = np.asarray(self.frame[:9]).reshape(3, 3)
+        return (np.asarray(points) + np.asarray(self.frame[9:])) @ rotation
+
     def name_of(self, pid):
         return dict(self.part_names).get(int(pid), f"part {pid}")
 
     def arrays(self):
         """The ids as arrays for an .npz (names prefixed ids_)."""
         names = np.array([f"{pid}\t{name}" for pid, name in self.part_names], dtype=str)
-        return {"ids_node": self.node, "ids_element": self.element, "ids_part": self.part,
-                "ids_part_names": names,
-                "ids_top": np.array([self.node_top, self.element_top], dtype=np.int64)}
+        out = {"ids_node": self.node, "ids_element": self.element, "ids_part": self.part,
+               "ids_part_names": names,
+               "ids_top": np.array([self.node_top, self.element_top], dtype=np.int64)}
+        if self.frame is not None:
+            out["ids_frame"] = np.array(self.frame, dtype=np.float64)
+        return out
 
     @classmethod
     def from_arrays(cls, data):
@@ -70,8 +85,10 @@ class MeshIds:
             return None
         names = [str(item).split("\t", 1) for item in data["ids_part_names"]]
         top = data["ids_top"]
+        frame = tuple(data["ids_frame"].tolist()) if "ids_frame" in data else None
         return cls(data["ids_node"], data["ids_element"], data["ids_part"],
-                   tuple((int(pid), name) for pid, name in names), int(top[0]), int(top[1]))
+                   tuple((int(pid), name) for pid, name in names), int(top[0]), int(top[1]),
+                   frame)
 
 
 def _element_keys(elements, node_ids, ranks):

@@ -239,6 +239,9 @@ EXPORT = _group(
     Parameter("density", FABRIC_RHO, "t/mm^3", POSITIVE, "Fabric density"),
     Parameter("young", FABRIC_E, "MPa", POSITIVE, "Fabric Young's modulus"),
     Parameter("poisson", FABRIC_NU, "", CHECK["nu"].rule, "Fabric Poisson's ratio"),
+    Parameter("frame", "deck", "", OneOf(("deck", "folding")),
+              "An imported bag's deck: in the frame of the deck it came from (deck), or in "
+              "the folding frame (panels parallel to XY, the bottom panel at z = 0)"),
     Parameter("inflation", False, "", Switch(),
               "LS-DYNA only: a complete inflation deck around the mesh"),
     Parameter("end_time", 0.05, "s", POSITIVE, "Termination time of the inflation deck"),

@@ -3,7 +3,8 @@
 Node i of the mesh gets id i + 1 + node_offset, element j id j + 1 + element_offset and
 part code p id p + part_offset, in every format, so that decks of one bag written for
 different solvers agree.  A mesh that carries the ids of an imported mesh (mesh.ids,
-core/mesh_ids.py) is written with those ids instead, the offsets added to them.
+core/mesh_ids.py) is written with those ids instead, the offsets added to them, and in
+the frame of the deck it came from unless options.frame is "folding".
 """
 from dataclasses import dataclass
 
@@ -93,6 +94,10 @@ def number(mesh, options):
         parts = [(int(pid) + options.part_offset, ids.name_of(pid))
                  for pid in np.unique(ids.part)]
     conn = node_ids[local]
+    positions, reference = mesh.positions, mesh.reference
+    if mesh.ids is not None and options.frame == "deck":
+        positions = mesh.ids.to_deck_frame(positions)
+        reference = mesh.ids.to_deck_frame(reference)
     scale = options.length_factor
-    return NumberedMesh(node_ids, mesh.positions * scale, mesh.reference * scale,
+    return NumberedMesh(node_ids, positions * scale, reference * scale,
                         element_ids, conn, tri.copy(), part_ids, parts, options, local)

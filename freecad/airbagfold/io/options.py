@@ -26,6 +26,7 @@ class ExportOptions:
     element_offset: int = EXPORT["element_offset"].default
     part_offset: int = EXPORT["part_offset"].default
     units: tuple = ("mm", "t", "s")
+    frame: str = EXPORT["frame"].default
     thickness: float = EXPORT["thickness"].default
     density: float = EXPORT["density"].default
     young: float = EXPORT["young"].default
