@@ -54,12 +54,13 @@ def test_little_fabric_strained_over_5_percent(demo):
     assert demo[1]["share_over_5"] <= 1.0
 
 
-@_target("fabric with an edge |e| > 1 %", "15 % of the area", "17.6 %")
 def test_most_fabric_strained_under_1_percent(demo):
+    """The area correction stretches the folded flats uniformly where that strains less
+    fabric than the least-shear correction (17.6 % before it, 9.5 % with it)."""
     assert demo[1]["share_over_1"] <= 15.0
 
 
-@_target("largest stretch anywhere", "30 %", "130.6 % (a transient patch at a flap tip)")
+@_target("largest stretch anywhere", "30 %", "131.0 % (a transient patch at a flap tip)")
 def test_no_edge_stretched_over_30_percent(demo):
     assert demo[1]["stretch_max"] <= 30.0
 
@@ -70,19 +71,19 @@ def test_earlier_bends_crossed_by_a_new_one_stretched_at_most_30_percent(demo):
     assert demo[0]["fidelity"]["by_kind"]["transient bend"]["stretch_max_percent"] <= 30.0
 
 
-@_target("largest stretch outside transient bends", "10 %", "130.6 % (a transient patch at a flap tip)")
+@_target("largest stretch outside transient bends", "10 %", "131.0 % (a transient patch at a flap tip)")
 def test_no_edge_but_transient_bends_stretched_over_10_percent(demo):
     kinds = demo[0]["fidelity"]["by_kind"]
     assert max(v["stretch_max_percent"] for k, v in kinds.items()
                if k != "transient bend") <= 10.0
 
 
-@_target("stretch of the rim part's edges", "10 %", "43.1 %")
+@_target("stretch of the rim part's edges", "10 %", "42.5 %")
 def test_rim_stretched_at_most_10_percent(demo):
     assert demo[1]["rim_stretch_max"] <= 10.0
 
 
-@_target("99th percentile of |e| over all edges", "5 %", "30.5 %")
+@_target("99th percentile of |e| over all edges", "5 %", "31.7 %")
 def test_strain_p99_at_most_5_percent(demo):
     assert demo[1]["abs_p99"] <= 5.0
 
@@ -126,7 +127,7 @@ print("ADDED", check.AddedMass, check2.AddedMass)
 
 def test_the_check_names_the_coarsen_where_it_would_help(tmp_path):
     """In FreeCAD itself (freecadcmd, its console output): the Check of the un-coarsened
-    demo warns that mass scaling would add 0.145 % and that a Coarsen would help; the
+    demo warns that mass scaling would add 0.215 % and that a Coarsen would help; the
     Check of the coarsened one is within the limit and says nothing of it."""
     import subprocess
     script = tmp_path / "hint.py"

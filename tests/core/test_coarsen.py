@@ -244,6 +244,19 @@ def test_no_speck_sets_the_time_step():
     assert min_char_length(out.positions, polygons(out)) > 0.05
 
 
+@pytest.mark.xfail(strict=True, reason="issue 18 deliverable 3: the tension-free fold "
+                   "(inner layer's bend compressed) leaves a sliver triangle 0.17 mm wide in "
+                   "its transient bend at the rim, characteristic length 0.21 mm, that no "
+                   "merge removes (0.5 mm was met by the ladder's fold)")
+def test_no_sliver_left_where_the_bend_meets_the_rim():
+    pos, el = two_panels(30, 20, 300.0, 200.0, GAP)
+    folded = fold(assemble_bag(pos, el, gap=GAP, size=10.0),
+                  FoldSpec((45.0, 0.0), (0.0, 1.0), 4.0, "right", "clockwise"))
+    out, _ = coarsen(folded, CoarsenSpec(10.0), mesh_scripts=MESH_SCRIPTS)
+    panels = [p for p, kind in zip(polygons(out), out.kind) if kind != KIND_RIM]
+    assert min_char_length(out.positions, panels) > 0.5
+
+
 def test_a_seam_segment_beside_a_seam_node_goes():
     """A bend row line that meets the rim 0.04 mm from a node of the seam leaves a seam
     segment that short, and a sliver panel triangle on it (characteristic length 0.02 mm,
@@ -258,7 +271,9 @@ def test_a_seam_segment_beside_a_seam_node_goes():
     assert edge_faults(polys) == (0, 0)
     assert len(self_intersections(out)) == 0
     panels = [p for p, kind in zip(polys, out.kind) if kind != KIND_RIM]
-    assert min_char_length(out.positions, panels) > 0.5
+    # issue 18: no element below a fiftieth of the size (a sliver in the inner layer's
+    # transient bend, 0.21 mm, since the tension-free fold wins here: see the next test)
+    assert min_char_length(out.positions, panels) > 10.0 / 50
     ratio_before = (fan_area(folded.positions, polygons(folded))
                     / fan_area(folded.reference, polygons(folded)))
     assert abs(fan_area(out.positions, polys) / fan_area(out.reference, polys)

@@ -10,8 +10,9 @@ from freecad.airbagfold.core.bag_assembly import assemble_bag
 from freecad.airbagfold.core.errors import AirbagFoldError
 from freecad.airbagfold.core.fold import FLAT_STRAIN, FoldSpec, fold
 from freecad.airbagfold.core.fold.rate_field import outermost_rate
-from freecad.airbagfold.core.layered_mesh import (KIND_BEND, KIND_TRANSIENT_BEND, PART_RIM,
-                                                  is_bend)
+from freecad.airbagfold.core.layered_mesh import (KIND_BEND, KIND_TRANSIENT_BEND, PART_BOTTOM,
+                                                  PART_RIM, is_bend)
+from freecad.airbagfold.core.fidelity import fidelity_figures
 from freecad.airbagfold.core.report import edge_strain, layer_count
 from meshes import two_panels
 
@@ -106,16 +107,23 @@ def test_bend_is_chord_isometric_and_flats_rigid(bag):
 def test_bends_are_isometric_but_for_transient_bends_where_they_cross_joints(bag):
     """The paper's transient patch, in the bend: near a joint the bend crosses (the rim
     strip; an earlier bend), the bend's rate goes over to the joint's and its fabric is a
-    transient bend; everywhere else the bend takes its isometric rate exactly, and its
-    edges keep their length.  An earlier bend (or transient patch) the new bend takes in
-    is a transient bend too."""
+    transient bend; everywhere else the outer layer's bend takes its isometric rate
+    exactly, and its edges keep their length, and the inner layer's bend is isometric too
+    or (the tension-free attempt: the rim held on the outer layer's rate) a transient bend
+    that takes the stagger as compression, never stretched.  An earlier bend (or transient
+    patch) the new bend takes in is a transient bend too."""
     first = fold(bag, FoldSpec((60.0, 0.0), (0.0, 1.0), 4.0, "right", "clockwise"))
     reach = 40.0                               # mm from the rim
     centre = element_centres(first.reference, first.elements)
     patch = first.kind == KIND_TRANSIENT_BEND
-    assert patch.any() and (np.abs(centre[patch, 1]) > 100.0 - reach).all()
-    middle = is_bend(first.kind) & (np.abs(centre[:, 1]) < 100.0 - reach)
-    assert middle.any() and (first.kind[middle] == KIND_BEND).all()
+    near_rim = np.abs(centre[:, 1]) > 100.0 - reach
+    stretch = (geometry.element_side_lengths(first.positions, first.elements)
+               / np.maximum(geometry.element_side_lengths(first.reference, first.elements),
+                            1e-300) - 1.0).max(axis=1)
+    assert patch.any() and (stretch[patch & ~near_rim] < 1e-9).all()
+    middle = is_bend(first.kind) & ~near_rim
+    outer = middle & (first.part == PART_BOTTOM)    # over the top: the bottom panel outside
+    assert outer.any() and (first.kind[outer] == KIND_BEND).all()
     strain = edge_strain(first)
     assert strain["bend"]["max_percent"] < 1e-7 and strain["flat"]["max_percent"] < 1e-7
     u_el = first.elements[is_bend(first.kind)]
@@ -132,7 +140,8 @@ def test_bends_are_isometric_but_for_transient_bends_where_they_cross_joints(bag
     u_nodes = np.unique(u_el[u_el >= 0])
     away = np.isin(second.elements, u_nodes).all(axis=1) & (second.part != PART_RIM) & \
         (centre[:, 1] < 0.0) & (centre[:, 1] > -100.0 + reach)
-    assert away.any() and (second.kind[away] == KIND_BEND).all()
+    assert away.any() and is_bend(second.kind[away]).all()
+    assert (second.kind[away & (second.part == PART_BOTTOM)] == KIND_BEND).all()
     # (the cut takes a node within 1 % of a row onto a bend line: its edges strain a little)
     assert edge_strain(second)["bend"]["p99_percent"] < 1e-7
     assert edge_strain(second)["bend"]["max_percent"] < 0.3
@@ -180,7 +189,11 @@ def test_tight_zfold_from_the_left():
     assert_valid(mesh, flat)
     assert layer_count(mesh) == 8
     assert abs(area(mesh) / area(flat) - 1) < 2e-4
-    assert edge_strain(mesh)["transient"]["max_percent"] < 10.0
+    # the stagger of the 1 mm bends goes into compression of the inner layers (harmless:
+    # fabric wrinkles), never into stretch (a solver starts stretched fabric under tension)
+    kinds = fidelity_figures(mesh)["by_kind"]
+    assert kinds["transient"]["stretch_max_percent"] < 1.0
+    assert kinds["transient"]["compression_max_percent"] > -15.0
 
 
 def oblique_then_crossing(bag):

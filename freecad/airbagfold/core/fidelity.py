@@ -44,17 +44,22 @@ def _percentile(values, q):
     return float(100 * np.percentile(values, q)) if len(values) else None
 
 
+def _worst_side_strains(positions, reference, elements):
+    """Per element, the largest |strain| and the largest stretch of its sides, and its
+    reference area."""
+    ref_length = element_side_lengths(reference, elements)
+    side = (element_side_lengths(positions, elements) - ref_length) \
+        / np.maximum(ref_length, 1e-300)
+    return np.abs(side).max(axis=1), side.max(axis=1), element_areas(reference, elements)
+
+
 def strained_shares(mesh):
     """Percent of the reference fabric area whose elements have an edge with |strain|,
     and with stretch, beyond each SHARE_LEVELS: {"over_1_percent": ..., ...}.  An
     element's edges are its sides, so no edge list is needed (the fold asks this of every
     candidate)."""
-    ref_length = element_side_lengths(mesh.reference, mesh.elements)
-    side = (element_side_lengths(mesh.positions, mesh.elements) - ref_length) \
-        / np.maximum(ref_length, 1e-300)
-    worst_abs = np.abs(side).max(axis=1)
-    worst_stretch = side.max(axis=1)
-    ref_area = element_areas(mesh.reference, mesh.elements)
+    worst_abs, worst_stretch, ref_area = _worst_side_strains(mesh.positions, mesh.reference,
+                                                            mesh.elements)
     total = float(ref_area.sum())
     shares = {}
     for level in SHARE_LEVELS:
@@ -71,6 +76,13 @@ def strain_cost(mesh):
     stretched fabric under tension, compressed fabric only wrinkles)."""
     shares = strained_shares(mesh)
     return shares["over_5_percent"] + shares["stretched_over_1_percent"]
+
+
+def strained_area(positions, reference, elements):
+    """strain_cost's measure over `elements` alone, as reference area (mm^2): to compare
+    candidates that differ only there."""
+    worst_abs, worst_stretch, ref_area = _worst_side_strains(positions, reference, elements)
+    return float(ref_area[worst_abs > 0.05].sum() + ref_area[worst_stretch > 0.01].sum())
 
 
 def fidelity_figures(mesh, edges=None):

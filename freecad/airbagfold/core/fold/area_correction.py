@@ -1,12 +1,16 @@
 """Area correction: the total fabric area restored after the mapping.
 
 Area lost or added in the fold is volume lost or added at inflation (the paper's area and
-volume figures, section 6).  On the folded flat the area is linear in the rate field, so
-the least-shear correction of rho that restores the total area is one sparse solve, and a
-few Newton steps with the same factors finish it.
+volume figures, section 6).  On the folded flat the area is linear in the rate field.  Two
+corrections of rho are tried and the one that strains the fabric less is kept: a uniform
+stretch of the folded flats across the line (the least largest strain for the area it
+gives back: a 4-layer fold's stagger taken as compression costs about 1 % of its flaps'
+area), and the least-shear correction (one sparse solve and a few Newton steps with the
+same factors), which gives a local defect back locally.
 """
 import numpy as np
 
+from ..fidelity import strained_area
 from ..geometry import area_gradient, element_areas
 from ..topology import element_any
 from .rate_field import coupled, rate_edges, spd_factor
@@ -14,7 +18,63 @@ from .spec import AREA_STEPS, AREA_TOLERANCE, MAX_AREA_SHIFT
 
 
 def keep_area(folded, max_step, joined, share):
-    """Give the folded flats back the area the fold took or added.
+    """Give the folded flats back the area the fold took or added: the uniform stretch or
+    the least-shear correction, whichever leaves the less fabric strained
+    (fidelity.strained_area).  `folded`: a FoldedCut; max_step: an element size; share < 1
+    restores only that share of the defect.  Returns the positions, rho and the relative
+    change of the total area left."""
+    least_shear = _least_shear(folded, max_step, joined, share)
+    uniform = _uniform_stretch(folded, max_step, share)
+    if uniform is None or least_shear[2] < uniform[2] - AREA_TOLERANCE:
+        return least_shear
+    if uniform[2] < least_shear[2] - AREA_TOLERANCE:
+        return uniform
+    # the two differ only on the elements touching the flats they move
+    cut = folded.mesh
+    moved = element_any(folded.moving & ~folded.rolled, cut.elements)
+    cost = [strained_area(positions, cut.reference, cut.elements[moved])
+            for positions, _, _ in (least_shear, uniform)]
+    return uniform if cost[1] < cost[0] else least_shear
+
+
+def _uniform_stretch(folded, max_step, share):
+    """The folded flats stretched uniformly across the line: rho changes by c d at a node
+    the distance d = t - pi rho beyond the end of its bend, so the flat grows by pi c and
+    the bend keeps its rows.  c by Newton steps on the total area.  None when it would move
+    a node further than MAX_AREA_SHIFT element sizes."""
+    cut, positions, t, rho = folded.mesh, folded.positions, folded.across, folded.rho
+    s, nvec = folded.axis.frame.sign, folded.axis.frame.normal
+    el = cut.elements
+    reference_area = float(element_areas(cut.reference, el).sum())
+    free = folded.moving & ~folded.rolled & (folded.phase > 1.0 + 1e-9)
+    if not free.any():
+        return None
+    beyond = np.maximum(t[free] - np.pi * rho[free], 0.0)
+    direction = (np.pi * s * beyond)[:, None] * nvec       # d position / dc
+    sub = el[element_any(free, el)]
+    sub_area = float(element_areas(positions, sub).sum())
+    target = reference_area - float(element_areas(positions, el).sum()) + sub_area
+    target += (1.0 - share) * (sub_area - target)
+    c, corrected = 0.0, positions.copy()
+    for _ in range(AREA_STEPS):
+        defect = float(element_areas(corrected, sub).sum()) - target
+        if abs(defect) <= AREA_TOLERANCE * reference_area:
+            break
+        gain = float(np.sum(area_gradient(corrected, sub)[free] * direction))
+        if not abs(gain) > 0:
+            return None
+        c -= defect / gain
+        if np.pi * abs(c) * float(beyond.max()) > MAX_AREA_SHIFT * max_step:
+            return None
+        corrected[free] = positions[free] + c * direction
+    defect = float(element_areas(corrected, sub).sum()) - target
+    new_rho = rho.copy()
+    new_rho[free] += c * beyond
+    return corrected, new_rho, abs(defect) / reference_area
+
+
+def _least_shear(folded, max_step, joined, share):
+    """The least-shear correction.
 
     On the mirrored flat a node lies at -(t - pi rho) across the line, so the area of the
     flat fabric is linear in rho there (each triangle's area is).  The correction of rho
@@ -24,9 +84,7 @@ def keep_area(folded, max_step, joined, share):
     bend line move, so the cut stays conforming; the correction concentrates where the
     defect comes from, at the fibres' ends (rim, connectors).  Joints standing on the flat
     (rim strips, earlier bends) make the area slightly nonlinear: a few Newton steps with
-    the one factorisation finish it.  share < 1 restores only that share of the defect.
-    `folded`: a FoldedCut; max_step: an element size.
-    Returns the positions, rho and the relative change of the total area left."""
+    the one factorisation finish it."""
     cut, positions, t, rho, radius = (folded.mesh, folded.positions, folded.across,
                                       folded.rho, folded.radius)
     s, nvec = folded.axis.frame.sign, folded.axis.frame.normal

@@ -127,9 +127,8 @@ def spd_factor(matrix):
                 options={"SymmetricMode": True})
 
 
-def solve_rho(mesh, radius_eff, moving, bend_zone, connector_pull=1e2, exclude=None,
-              along_t=None, free=None, held=None, joined=False, outermost=False):
-    """The rate field rho (mm) on every node.
+def solve_rho(problem, free=None, held=None):
+    """The rate field rho (mm) on every node, for a RateProblem.
 
     Least squares over the moving part: rho's gradient along every edge (the shear and
     stretch it causes in the flats), rho's distance to the isometric value near the fold
@@ -137,11 +136,15 @@ def solve_rho(mesh, radius_eff, moving, bend_zone, connector_pull=1e2, exclude=N
     connector (rim strip, earlier bend): across a connector rho must not change, so that the
     connector turns through the bend as a rigid cross-section.  Along it rho may vary.
     free, held (see unbent.py): nodes without any pull, and the connector nodes
-    pulled (by default all).  joined (ACROSS, NESTED): earlier bends keep one rate across
-    their rows and across the line, and with NESTED nested bends share it
-    (docs/method.md, "The attempt ladder").  outermost: connectors pulled to the rate of
-    their outermost layer instead of their own (see outermost_rate).
+    pulled (by default all).  problem.joined (ACROSS, NESTED): earlier bends keep one rate
+    across their rows and across the line, and with NESTED nested bends share it
+    (docs/method.md, "The attempt ladder").  problem.outermost: connectors pulled to the
+    rate of their outermost layer instead of their own (see outermost_rate).
     """
+    mesh, radius_eff, moving, bend_zone = (problem.mesh, problem.isometric, problem.moving,
+                                           problem.bend_zone)
+    connector_pull, exclude, along_t = problem.connector_pull, problem.exclude, problem.across
+    joined, outermost = problem.joined, problem.outermost
     n = mesh.n_nodes
     rho = radius_eff.copy()
     if not moving.any():
@@ -246,6 +249,4 @@ class RateProblem:
     outermost: bool = False     # connectors held on their outermost layer's rate
 
     def solve(self, free=None, held=None):
-        return solve_rho(self.mesh, self.isometric, self.moving, self.bend_zone,
-                         self.connector_pull, self.exclude, self.across, free, held,
-                         self.joined, self.outermost)
+        return solve_rho(self, free, held)
