@@ -8,7 +8,8 @@ Two layouts are recognised:
   inserted between the two seams (core/bag_assembly.rim_strip).
 The panels are told apart by height (rim strip), or by part, or by the side their elements
 face (shared seam).  The bag is moved so that its panels lie parallel to XY, the bottom
-panel at z = 0.  A mesh with open edges, edges shared by more than two elements, a panel
+panel at z = 0 (the folding frame); the move is kept with the ids (MeshIds.frame), so
+that the decks are written back in the deck's own frame.  A mesh with open edges, edges shared by more than two elements, a panel
 that is not flat or that has an opening is refused, naming the node, element and part.
 """
 from dataclasses import dataclass, replace
@@ -211,6 +212,9 @@ def _rim_strip_layout(imported, p, levels, tolerance):
     lo, hi = levels
     p = p - np.array([0.0, 0.0, lo])
     gap = hi - lo
+    # the panels' nodes exactly on their planes (they lie within the tolerance of them)
+    p[np.abs(p[:, 2]) <= tolerance, 2] = 0.0
+    p[np.abs(p[:, 2] - gap) <= tolerance, 2] = gap
     el = imported.elements
     n = len(p)
     z = p[:, 2][np.where(el < 0, el[:, :1], el)]
@@ -311,12 +315,12 @@ def layered_bag(imported, gap):
     size = float(np.median(sides[np.isfinite(sides) & (sides > 0)]))
     if len(levels) == 2:
         mesh, gap = _rim_strip_layout(imported, p, levels, tolerance)
-        layout = "rim strip"
+        layout = LAYOUTS[0]
     else:
         if not gap > 10 * tolerance:
             _fail(imported, f"gap {gap:g} mm is too small for a bag {extent:g} mm across")
         mesh = _shared_seam_layout(imported, p, gap, size, tolerance)
-        layout = "shared seam"
+        layout = LAYOUTS[1]
     span = np.ptp(mesh.positions[:, :2], axis=0)
     try:
         check_gap(gap, float(span.min()))
