@@ -214,7 +214,8 @@ def add_coarsen(base, target_size=COARSEN["target_size"].default,
     target_size: target element size in mm (0: the BagMesh's element size); bend_rows:
     least element rows per half turn of a bend (1 to 64); tolerance: how far the coarse
     surface may lie from the input (mm); remesh: first mesh the refined planar facets anew
-    through Gmsh.
+    through Gmsh (after an ImportedBag, remesh=False keeps most of its ids: plans and the
+    GUI's Coarsen mesh pass it there, core/parameters.REMESH_AFTER_IMPORT).
     """
     if not is_mesh_feature(base):
         raise AirbagFoldError(f"base must be a BagMesh, Fold or Coarsen, got {base!r}")

@@ -17,6 +17,7 @@ from freecad.airbagfold import api
 from freecad.airbagfold.batch.plan import PlanError, load_plan
 from freecad.airbagfold.batch.plan_runner import run_plan
 from freecad.airbagfold.core.errors import AirbagFoldError
+from freecad.airbagfold.features.imported_bag import imported_upstream
 from independent import edge_check, polygon_area, polygon_of, read_deck, signed_volume
 from independent_fidelity import deck_fidelity
 from independent_intersect import count_self_intersections
@@ -130,7 +131,7 @@ def test_the_coarsened_deck_keeps_the_imported_ids_it_can_and_numbers_new_ones_a
 
 
 @pytest.mark.xfail(strict=True, reason="issue 20: every imported id kept in every export; "
-                   "the Coarsen (remesh off, the plan default after an imported bag) "
+                   "the Coarsen (remesh off, a plan's default after an imported bag) "
                    "collapses the fold's refinement: 90.7 % of the node ids and 81.9 % of "
                    "the element ids stay in the coarsened deck (14.9 % and 10.2 % with "
                    "remesh on)")
@@ -236,10 +237,11 @@ def test_our_own_deck_imports_as_the_mesh_it_was_and_folds_alike(own_deck, doc):
 
 
 def test_check_and_coarsen_find_the_imported_bag_upstream(own_deck, doc):
-    _, path = own_deck
+    mesh, path = own_deck
     bag = api.add_imported_bag(path, doc=doc)
     fold = api.add_fold(bag, (50, 0), (0, 1), width=4, side="right", sense="clockwise")
     coarse = api.add_coarsen(fold)
+    assert imported_upstream(coarse) and not imported_upstream(mesh)
     check = api.add_check(coarse)
     doc.recompute()
     assert coarse.TargetSize.Value == 0 and bag.ElementSize.Value == pytest.approx(15, rel=0.2)
@@ -357,3 +359,12 @@ def test_the_demo_bag_exported_and_imported_folds_no_worse_than_the_demo(tmp_pat
     for key in ("stretch_max", "rim_stretch_max", "abs_p99", "share_over_1", "share_over_5",
                 "stretched_share_over_1", "area_change_p99"):
         assert imported[key] <= demo[key] + 0.2, key
+
+
+def test_a_plans_coarsen_after_an_imported_bag_keeps_its_ids_unless_told(foreign):
+    folder, _, keyword, _ = foreign
+    given = {"file": os.path.basename(keyword)}
+    assert load_plan(plan_of(folder, given))["coarsen"] == {"remesh": False}
+    assert load_plan(plan_of(folder, given, coarsen={"remesh": True}))["coarsen"] == {
+        "remesh": True}
+    assert load_plan(PAPER)["coarsen"] == {}          # a drawn bag: the API's default

@@ -127,6 +127,12 @@ def run():
         fold = api.add_fold(bag, (40, 0), (0, 1), width=4, side="right", sense="clockwise")
         doc.recompute()
         check("fold_after_it_valid", "Invalid" not in fold.State, fold.State)
+        select(fold)
+        FreeCADGui.runCommand("AirbagFold_Coarsen")
+        coarse = [o for o in doc.Objects if getattr(getattr(o, "Proxy", None), "Type", "")
+                  == "AirbagFold::Coarsen"]
+        check("coarsen_keeps_the_mesh", len(coarse) == 1 and coarse[0].Remesh is False,
+              [(o.Name, getattr(o, "Remesh", None)) for o in coarse])
         FreeCADGui.SendMsgToActiveView("ViewFit")
         screenshot(os.path.join(OUT, "imported_and_folded.png"))
 

@@ -9,7 +9,8 @@ import os
 import re
 
 from ..core.errors import AirbagFoldError
-from ..core.parameters import BAG, COARSEN, FOLD, IMPORT, MESH, OUTLINE, OneOf, Parameter
+from ..core.parameters import (BAG, COARSEN, FOLD, IMPORT, MESH, OUTLINE,
+                               REMESH_AFTER_IMPORT, OneOf, Parameter)
 from ..io.mesh_import import IMPORT_FORMATS
 from ..io.options import ExportOptions
 
@@ -95,9 +96,6 @@ IMPORT_FORMAT = Parameter("format", None, "", OneOf(tuple(IMPORT_FORMATS)),
                           "The imported mesh's format (io.mesh_import.IMPORT_FORMATS names)")
 
 
-IMPORTED_REMESH = False     # the Coarsen's remesh after an imported bag, unless the plan says
-
-
 def _imported_mesh(value, where, base_dir):
     """plan.bag.mesh: the flat bag mesh read from a file (an ImportedBag)."""
     _keys(value, where, required=("file",), optional=("format", "gap"))
@@ -170,9 +168,7 @@ def parse_plan(data, base_dir="."):
     plan["coarsen"] = (None if coarsen is False else {} if coarsen is True
                        else _coarsen(coarsen, "plan.coarsen"))
     if plan["coarsen"] is not None and "mesh" in bag:
-        # an imported mesh is the analyst's: coarsen it without meshing its flat panels
-        # anew, which keeps most of its ids (docs/import.md)
-        plan["coarsen"].setdefault("remesh", IMPORTED_REMESH)
+        plan["coarsen"].setdefault("remesh", REMESH_AFTER_IMPORT)
     exports = data.get("export", [EXPORT_FORMAT.default])
     if not isinstance(exports, list):
         raise PlanError(f"plan.export: expected a list, got {json.dumps(exports)}")

@@ -215,6 +215,12 @@ COARSEN = _group(
               "First mesh the refined planar facets anew through Gmsh (same surface, "
               "target-size elements, bend rows as rows of quads)", "Remesh"))
 
+# A Coarsen after an imported bag (an ImportedBag upstream), as plans and the GUI add it,
+# does not re-mesh the flat panels: they are the analyst's mesh, and re-meshing them
+# replaces most of its node and element ids (docs/import.md: 91 % of the node ids kept
+# without, 15 % with); the console API's add_coarsen keeps its one default
+REMESH_AFTER_IMPORT = False
+
 CHECK = _group(
     Parameter("E", FABRIC_E, "MPa", POSITIVE, "Young's modulus E of the fabric (MPa)",
               "YoungsModulus"),

@@ -15,7 +15,8 @@ from ..core.imported_bag import layered_bag
 from ..core.parameters import IMPORT
 from ..io.mesh_import import IMPORT_FORMATS, read_mesh
 from .base import (FeatureProxy, LayeredMeshStore, add_parameter_property, add_property,
-                   add_result_properties, errors_named, property_value, store_mesh_result)
+                   add_result_properties, errors_named, property_value, store_mesh_result,
+                   upstream_bag_mesh)
 
 AUTOMATIC = "auto"          # the Format that tells the format by the file's extension
 FORMAT_CHOICES = [AUTOMATIC] + list(IMPORT_FORMATS)
@@ -71,3 +72,9 @@ class ImportedBag(FeatureProxy):
             FreeCAD.Console.PrintWarning(
                 f"{obj.Label}: {summary.free_nodes} nodes of {os.path.basename(obj.File)} "
                 "belong to no shell element and are left out\n")
+
+
+def imported_upstream(obj):
+    """Whether the mesh feature `obj` is (folded from) an ImportedBag."""
+    flat = upstream_bag_mesh(obj)
+    return getattr(getattr(flat, "Proxy", None), "Type", "") == ImportedBag.Type

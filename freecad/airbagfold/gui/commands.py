@@ -4,7 +4,9 @@ import FreeCADGui
 
 from ..features.bag import Bag
 from ..features.base import LayeredMeshStore, is_mesh_feature
+from ..core.parameters import REMESH_AFTER_IMPORT
 from ..features.check import Check
+from ..features.imported_bag import imported_upstream
 from . import selection
 from .command_base import Command, console_ref
 from .fold_panel import FoldTaskPanel
@@ -120,8 +122,10 @@ class CoarsenMesh(_OnOneMesh):
 
     def Activated(self):
         base = selection.selected()[0]
+        # an imported bag's panels are the analyst's mesh: not re-meshed, its ids kept
+        remesh = f", remesh={REMESH_AFTER_IMPORT}" if imported_upstream(base) else ""
         self.run(base.Document, [
-            f"coarse = api.add_coarsen({console_ref(base)})",
+            f"coarse = api.add_coarsen({console_ref(base)}{remesh})",
             "Gui.Selection.clearSelection()",
             "Gui.Selection.addSelection(coarse)"])
 
