@@ -23,12 +23,14 @@ import ObjectsFem
 from .adapters import outline_sketch
 from .core.errors import AirbagFoldError
 from .core.report import mesh_report
-from .core.parameters import BAG, CHECK, COARSEN, FOLD, INFLATION, MESH, OUTLINE, checked
+from .core.parameters import (BAG, CHECK, COARSEN, FOLD, INFLATION, MESH, OUTLINE, ROLL,
+                              ZIGZAG, checked)
 from .features.bag import Bag
 from .features.bag_mesh import BagMesh
 from .features.base import LayeredMeshStore, is_mesh_feature, upstream_bag_mesh
 from .features import fold_line
 from .features.fold import Fold
+from .features.fold_sequence import Roll, Zigzag
 from .features.coarsen import Coarsen
 from .features.check import Check, stored_report
 from .core.check import CheckSpec, check_mesh
@@ -42,7 +44,7 @@ if FreeCAD.GuiUp:
     from .gui import view_providers
 
 __all__ = ["disc_outline", "rectangle_outline", "polygon_outline", "outline_from_file",
-           "add_bag", "add_bag_mesh", "add_fold", "add_coarsen", "add_check", "check_report",
+           "add_bag", "add_bag_mesh", "add_fold", "add_roll", "add_zigzag", "add_coarsen", "add_check", "check_report",
            "layered_mesh", "report", "require_valid", "result_warnings", "solver_readiness",
            "inflated_volume", "export_lsdyna", "export", "AirbagFoldError",
            # deprecated aliases, removed in 0.3
@@ -158,27 +160,82 @@ def add_fold(base, point=None, direction=None, width=FOLD["width"].default,
     bend_resolution: element rows per half turn (1 to 64); clearance: least gap kept (mm);
     relax: relax the strained fabric on its layers (see docs/method.md, Folds).
     """
-    if not is_mesh_feature(base):
-        raise AirbagFoldError(f"base must be a BagMesh or a Fold (or a Coarsen), got {base!r}")
     values = checked(FOLD, width=width, side=side, sense=sense,
                      bend_resolution=bend_resolution, clearance=clearance, relax=relax)
+    return _fold_feature(base, Fold, name, FOLD, values, point, direction, line, "add_fold")
+
+
+def _fold_feature(base, proxy, name, group, values, point, direction, line, caller):
+    """A new Fold, Roll or Zigzag after `base`: its line from point and direction or from
+    `line` (then followed, its LineSource), its other parameters the checked `values`."""
+    if not is_mesh_feature(base):
+        raise AirbagFoldError(f"base must be a BagMesh or a Fold (or a Coarsen), got {base!r}")
     if line is not None:
         source = _line_source(line)
         line_point, line_direction = fold_line.resolve(*source)
         point = point if point is not None else (line_point.x, line_point.y)
         direction = direction if direction is not None else (line_direction.x,
                                                              line_direction.y)
+    if point is None and values.get("first_width"):
+        point = (0.0, 0.0)                   # the first width places the line
     if point is None or direction is None:
-        raise AirbagFoldError("add_fold needs a fold line: point and direction, or line")
+        raise AirbagFoldError(f"{caller} needs a fold line: point and direction, or line")
     px, py = FOLD["point"].check(point)
     dx, dy = FOLD["direction"].check(direction)
-    obj = _feature_after(base, "Fem::FemMeshObjectPython", Fold, name, FOLD, values)
+    obj = _feature_after(base, "Fem::FemMeshObjectPython", proxy, name, group, values)
     obj.Point = FreeCAD.Vector(px, py, 0)
     obj.Direction = FreeCAD.Vector(dx, dy, 0)
     if line is not None:
         obj.LineSource = source
     _view_provider(obj)
     return obj
+
+
+def add_roll(base, point=None, direction=None, turns=ROLL["turns"].default,
+             length=ROLL["length"].default, first_width=ROLL["first_width"].default,
+             width=ROLL["width"].default, side=ROLL["side"].default,
+             sense=ROLL["sense"].default, margin=ROLL["margin"].default,
+             bend_resolution=ROLL["bend_resolution"].default,
+             clearance=ROLL["clearance"].default, relax=ROLL["relax"].default, name="Roll",
+             line=None):
+    """Roll feature after `base`: the part beyond the first line (`side` of it) rolled
+    in `turns` simple folds, each over the same side in the same `sense`, each line placed
+    beside the package the turns before it landed (docs/api.md, "Rolls and zigzags").
+
+    point, direction or line: the first line, as for add_fold; first_width > 0 places it
+    that far inside the edge of the moving side instead (mm); length > 0: as many turns
+    as keep every line within `length` mm of that edge (turns is then ignored); margin:
+    flat fabric left between a turn's bend and the package (mm); width, side, sense,
+    bend_resolution, clearance, relax: every simple fold's, as for add_fold.
+    """
+    values = checked(ROLL, turns=turns, length=length, first_width=first_width,
+                     width=width, side=side, sense=sense, margin=margin,
+                     bend_resolution=bend_resolution, clearance=clearance, relax=relax)
+    return _fold_feature(base, Roll, name, ROLL, values, point, direction, line, "add_roll")
+
+
+def add_zigzag(base, point=None, direction=None, pitch=ZIGZAG["pitch"].default,
+               count=ZIGZAG["count"].default, first_width=ZIGZAG["first_width"].default,
+               width=ZIGZAG["width"].default, side=ZIGZAG["side"].default,
+               sense=ZIGZAG["sense"].default,
+               bend_resolution=ZIGZAG["bend_resolution"].default,
+               clearance=ZIGZAG["clearance"].default, relax=ZIGZAG["relax"].default,
+               name="Zigzag", line=None):
+    """Zigzag (accordion) feature after `base`: `count` simple folds along lines `pitch`
+    mm apart, from the first line into its stationary side, the part beyond each line
+    moving (`side`), the senses alternating from `sense` (docs/api.md, "Rolls and
+    zigzags").
+
+    point, direction or line: the first line, as for add_fold; first_width > 0 places it
+    that far inside the edge of the moving side instead (mm; the first pleat should be
+    no wider than the pitch); width, bend_resolution, clearance, relax: every simple
+    fold's, as for add_fold.
+    """
+    values = checked(ZIGZAG, pitch=pitch, count=count, first_width=first_width,
+                     width=width, side=side, sense=sense, bend_resolution=bend_resolution,
+                     clearance=clearance, relax=relax)
+    return _fold_feature(base, Zigzag, name, ZIGZAG, values, point, direction, line,
+                         "add_zigzag")
 
 
 def add_coarsen(base, target_size=COARSEN["target_size"].default,

@@ -9,7 +9,8 @@ import os
 import re
 
 from ..core.errors import AirbagFoldError
-from ..core.parameters import BAG, COARSEN, FOLD, MESH, OUTLINE, OneOf, Parameter
+from ..core.parameters import (BAG, COARSEN, FOLD, MESH, OUTLINE, ROLL, ZIGZAG, OneOf,
+                               Parameter)
 from ..io.options import ExportOptions
 
 OUTLINE_KINDS = ("disc", "rectangle", "polygon", "sketch")
@@ -94,9 +95,22 @@ FOLD_KEYS = ("point", "direction", "width", "side", "sense")
 FOLD_OPTIONS = ("bend_resolution", "clearance", "relax")
 
 
+# a fold entry may make a roll or a zigzag of it: its keys give the first fold, and one of
+# these objects the sequence's own parameters (required ones first)
+SEQUENCES = {"roll": (ROLL, (), ("turns", "length", "first_width", "margin")),
+             "zigzag": (ZIGZAG, ("pitch",), ("count", "first_width"))}
+
+
 def _fold(value, where):
-    _keys(value, where, required=FOLD_KEYS, optional=FOLD_OPTIONS)
-    return _parameters(value, where, FOLD, FOLD_KEYS + FOLD_OPTIONS)
+    kinds = [kind for kind in SEQUENCES if isinstance(value, dict) and kind in value]
+    _keys(value, where, required=FOLD_KEYS, optional=FOLD_OPTIONS + tuple(kinds[:1]))
+    fold = _parameters(value, where, FOLD, FOLD_KEYS + FOLD_OPTIONS)
+    for kind in kinds:
+        group, required, optional = SEQUENCES[kind]
+        here = f"{where}.{kind}"
+        _keys(value[kind], here, required=required, optional=optional)
+        fold[kind] = _parameters(value[kind], here, group, required + optional)
+    return fold
 
 
 def _coarsen(value, where):

@@ -43,6 +43,17 @@ def _first_error(doc):
     return None
 
 
+def _fold_step(base, i, fold):
+    """The plan's fold entry i after `base`: a Fold, or a Roll or Zigzag when the entry
+    has a "roll" or "zigzag" object."""
+    keys = {k: v for k, v in fold.items() if k not in ("roll", "zigzag")}
+    if "roll" in fold:
+        return api.add_roll(base, name=f"Roll{i + 1:03d}", **keys, **fold["roll"])
+    if "zigzag" in fold:
+        return api.add_zigzag(base, name=f"Zigzag{i + 1:03d}", **keys, **fold["zigzag"])
+    return api.add_fold(base, name=f"Fold{i + 1:03d}", **keys)
+
+
 def build_document(plan, doc, progress=_console_progress):
     """Objects of the plan in `doc`, recomputed; returns the mesh objects in order (the
     BagMesh, then each Fold)."""
@@ -53,7 +64,7 @@ def build_document(plan, doc, progress=_console_progress):
     bag = api.add_bag(top, bottom, gap=bag_spec["gap"])
     steps = [api.add_bag_mesh(bag, **plan["mesh"])]
     for i, fold in enumerate(plan["folds"]):
-        steps.append(api.add_fold(steps[-1], name=f"Fold{i + 1:03d}", **fold))
+        steps.append(_fold_step(steps[-1], i, fold))
     if plan.get("coarsen") is not None:
         steps.append(api.add_coarsen(steps[-1], name="Coarsen", **plan["coarsen"]))
     progress(f"meshing the bag (Gmsh, element size {plan['mesh']['size']:g} mm)"

@@ -1,4 +1,5 @@
-"""The parameters a user sets, feature by feature (outline, bag, mesh, fold, coarsen, check),
+"""The parameters a user sets, feature by feature (outline, bag, mesh, fold, roll, zigzag,
+coarsen, check),
 and those of an export and of the inflated-volume measure: each with its name, default,
 unit, rule and a one-line description, in one place.
 
@@ -15,6 +16,7 @@ from dataclasses import dataclass
 from .coarsen import DEFAULT_BEND_ROWS, DEFAULT_TOLERANCE
 from .errors import AirbagFoldError
 from .fold import DEFAULT_BEND_RESOLUTION, DEFAULT_CLEARANCE, SENSES, SIDES
+from .fold_sequence import DEFAULT_COUNT, DEFAULT_MARGIN, DEFAULT_TURNS, MAX_TURNS
 from .inflation import InflationSpec
 from .limits import DEFAULT_ELEMENT_LIMIT, ELEMENTS_PER_SQUARE
 from .quality import FABRIC_E, FABRIC_NU, FABRIC_RHO
@@ -195,6 +197,35 @@ FOLD = _group(
               "squares: less strain on coarse meshes, two to three times the fold time on "
               "fine ones", "Relax"))
 
+# a roll's and a zigzag's simple folds share the fold's parameters (the first line, width,
+# side, sense, resolution, clearance, relax); each adds its own
+SEQUENCE_FOLD = ("point", "direction", "width", "side", "sense", "bend_resolution",
+                 "clearance", "relax")
+FOLD_COUNT = Whole(1, MAX_TURNS)
+FIRST_WIDTH = Parameter("first_width", 0.0, "mm", NON_NEGATIVE,
+                        "Place the first line this far inside the edge of the moving side "
+                        "(mm); 0: the first line is Point, Direction", "FirstWidth")
+
+ROLL = _group(
+    *(FOLD[name] for name in SEQUENCE_FOLD),
+    Parameter("turns", DEFAULT_TURNS, "", FOLD_COUNT,
+              "Turns of the roll (simple folds), when RollLength is 0", "Turns"),
+    Parameter("length", 0.0, "mm", NON_NEGATIVE,
+              "Length to roll (mm): as many turns as keep every line this near the edge; "
+              "0: Turns decides", "RollLength"),
+    FIRST_WIDTH,
+    Parameter("margin", DEFAULT_MARGIN, "mm", NON_NEGATIVE,
+              "Flat fabric left between the fabric a turn's bend takes and the package of "
+              "the turns before (mm)", "Margin"))
+
+ZIGZAG = _group(
+    *(FOLD[name] for name in SEQUENCE_FOLD),
+    Parameter("pitch", 60.0, "mm", POSITIVE, "Distance between the zigzag's lines (mm)",
+              "Pitch"),
+    Parameter("count", DEFAULT_COUNT, "", FOLD_COUNT,
+              "Folds of the zigzag; their senses alternate from Sense", "Count"),
+    FIRST_WIDTH)
+
 COARSEN = _group(
     Parameter("target_size", 0.0, "mm", NON_NEGATIVE,
               "Target element size (mm); 0 takes the BagMesh's element size", "TargetSize"),
@@ -245,5 +276,6 @@ INFLATION = _group(
     Parameter("pressure", InflationSpec.pressure, "MPa", POSITIVE,
               "Pressure the bag is inflated by, against tension-only edge springs"))
 
-GROUPS = {"outline": OUTLINE, "bag": BAG, "mesh": MESH, "fold": FOLD, "coarsen": COARSEN,
+GROUPS = {"outline": OUTLINE, "bag": BAG, "mesh": MESH, "fold": FOLD, "roll": ROLL,
+          "zigzag": ZIGZAG, "coarsen": COARSEN,
           "check": CHECK, "export": EXPORT, "inflation": INFLATION}
