@@ -31,6 +31,7 @@ from .features.base import LayeredMeshStore, is_mesh_feature, upstream_bag_mesh
 from .features import fold_line
 from .features.fold import Fold
 from .features.fold_sequence import Roll, Zigzag
+from .features import expand as sequence_expansion
 from .features.coarsen import Coarsen
 from .features.check import Check, stored_report
 from .core.check import CheckSpec, check_mesh
@@ -44,7 +45,8 @@ if FreeCAD.GuiUp:
     from .gui import view_providers
 
 __all__ = ["disc_outline", "rectangle_outline", "polygon_outline", "outline_from_file",
-           "add_bag", "add_bag_mesh", "add_fold", "add_roll", "add_zigzag", "add_coarsen", "add_check", "check_report",
+           "add_bag", "add_bag_mesh", "add_fold", "add_roll", "add_zigzag", "expand",
+           "add_coarsen", "add_check", "check_report",
            "layered_mesh", "report", "require_valid", "result_warnings", "solver_readiness",
            "inflated_volume", "export_lsdyna", "export", "AirbagFoldError",
            # deprecated aliases, removed in 0.3
@@ -236,6 +238,17 @@ def add_zigzag(base, point=None, direction=None, pitch=ZIGZAG["pitch"].default,
                      clearance=clearance, relax=relax)
     return _fold_feature(base, Zigzag, name, ZIGZAG, values, point, direction, line,
                          "add_zigzag")
+
+
+def expand(obj):
+    """Replace a Roll or Zigzag by the simple Folds of its last recompute, in order, for
+    hand editing (what followed it follows the last Fold); returns the Folds.  The
+    document needs a recompute after it (the Folds fold again).  Undoable in one step
+    when run inside a transaction (the GUI's Expand command opens one)."""
+    folds = sequence_expansion.expand(obj)
+    for fold in folds:
+        _view_provider(fold)
+    return folds
 
 
 def add_coarsen(base, target_size=COARSEN["target_size"].default,

@@ -112,3 +112,34 @@ def test_a_folded_plan_coarsens_unless_told_not_to():
     assert parse_plan(dict(SEED, folds=[fold], coarsen=False))["coarsen"] is None
     assert parse_plan(dict(SEED, folds=[fold], coarsen=True))["coarsen"] == {}
     assert parse_plan(dict(SEED))["coarsen"] is None           # a flat bag: nothing to do
+
+
+FIRST = {"point": [260, 0], "direction": [0, 1], "width": 4, "side": "right",
+         "sense": "clockwise"}
+
+
+def test_a_fold_entry_makes_a_roll_or_a_zigzag():
+    plan = parse_plan(dict(SEED, folds=[dict(FIRST, roll={"turns": 5, "margin": 3}),
+                                        dict(FIRST, zigzag={"pitch": 65}), FIRST]))
+    roll, zigzag, fold = plan["folds"]
+    assert roll["roll"] == {"turns": 5, "margin": 3.0} and roll["width"] == 4.0
+    assert zigzag["zigzag"] == {"pitch": 65.0} and "roll" not in zigzag
+    assert "roll" not in fold and "zigzag" not in fold
+
+
+@pytest.mark.parametrize("entry, message", [
+    (dict(FIRST, roll={"turn": 3}),
+     r"plan.folds\[0\].roll: unknown key 'turn' \(allowed: first_width, length, margin, "
+     r"turns\)"),
+    (dict(FIRST, roll={"turns": 0}),
+     r"plan.folds\[0\].roll.turns: must be a whole number from 1 to 32, got 0"),
+    (dict(FIRST, roll=3), r"plan.folds\[0\].roll: expected an object, got 3"),
+    (dict(FIRST, zigzag={"count": 3}), r"plan.folds\[0\].zigzag: missing key 'pitch'"),
+    (dict(FIRST, zigzag={"pitch": -1}),
+     r"plan.folds\[0\].zigzag.pitch: must be greater than 0 mm, got -1"),
+    (dict(FIRST, roll={}, zigzag={"pitch": 60}), r"plan.folds\[0\]: unknown key 'zigzag'"),
+    (dict(FIRST, tuck={}), r"plan.folds\[0\]: unknown key 'tuck'"),
+])
+def test_bad_roll_and_zigzag_keys_are_named(entry, message):
+    with pytest.raises(PlanError, match=message):
+        parse_plan(dict(SEED, folds=[entry]))
