@@ -7,12 +7,13 @@ import pytest
 from freecad.airbagfold import api
 from freecad.airbagfold.batch.plan import PlanError, parse_plan
 from freecad.airbagfold.core.errors import AirbagFoldError
-from freecad.airbagfold.core.parameters import BAG, CHECK, COARSEN, FOLD, MESH
+from freecad.airbagfold.core.parameters import BAG, CHECK, COARSEN, FOLD, MESH, ROLL, ZIGZAG
 from freecad.airbagfold.features.bag import Bag
 from freecad.airbagfold.features.bag_mesh import BagMesh
 from freecad.airbagfold.features.check import Check
 from freecad.airbagfold.features.coarsen import Coarsen
 from freecad.airbagfold.features.fold import Fold
+from freecad.airbagfold.features.fold_sequence import Roll, Zigzag
 
 FOLD_KEYS = {"point": [0, 0], "direction": [0, 1], "width": 4, "side": "right",
              "sense": "clockwise"}
@@ -20,7 +21,12 @@ PLAN = {"name": "p", "bag": {"outline": {"disc": {"diameter": 200}}}, "mesh": {"
         "folds": [FOLD_KEYS], "coarsen": {}}
 # where each group's parameters go in a plan: the keys and their path in messages
 PLAN_PLACES = {"bag": (("bag",), "plan.bag"), "mesh": (("mesh",), "plan.mesh"),
-               "fold": (("folds", 0), "plan.folds[0]"), "coarsen": (("coarsen",), "plan.coarsen")}
+               "fold": (("folds", 0), "plan.folds[0]"), "coarsen": (("coarsen",), "plan.coarsen"),
+               "roll": (("folds", 0, "roll"), "plan.folds[0].roll"),
+               "zigzag": (("folds", 0, "zigzag"), "plan.folds[0].zigzag")}
+# a roll's and a zigzag's own parameters (the first fold's are the Fold's, tested above)
+ROLL_OWN = {name: ROLL[name] for name in ("turns", "length", "first_width", "margin")}
+ZIGZAG_OWN = {name: ZIGZAG[name] for name in ("pitch", "count", "first_width")}
 CANDIDATES = (0, -1, 1.5, 65, True, "4", "up", None, [1], [0, 0])
 
 
@@ -35,7 +41,9 @@ def api_refusal(chain, group, name, value):
     calls = {"bag": lambda: api.add_bag(bag.Outline, **{name: value}),
              "mesh": lambda: api.add_bag_mesh(bag, **{name: value}),
              "fold": lambda: api.add_fold(mesh, **{**FOLD_KEYS, name: value}),
-             "coarsen": lambda: api.add_coarsen(mesh, **{name: value})}
+             "coarsen": lambda: api.add_coarsen(mesh, **{name: value}),
+             "roll": lambda: api.add_roll(mesh, **{**FOLD_KEYS, name: value}),
+             "zigzag": lambda: api.add_zigzag(mesh, **{**FOLD_KEYS, name: value})}
     with pytest.raises(AirbagFoldError) as refused:
         calls[group]()
     return str(refused.value)
@@ -43,6 +51,8 @@ def api_refusal(chain, group, name, value):
 
 def plan_refusal(group, name, value):
     plan = json.loads(json.dumps(PLAN))
+    if group in ("roll", "zigzag"):
+        plan["folds"][0][group] = {"pitch": 60} if group == "zigzag" else {}
     node = plan
     for key in PLAN_PLACES[group][0]:
         node = node[key]
@@ -53,7 +63,8 @@ def plan_refusal(group, name, value):
 
 
 @pytest.mark.parametrize("group, parameters", [("bag", BAG), ("mesh", MESH), ("fold", FOLD),
-                                               ("coarsen", COARSEN)])
+                                               ("coarsen", COARSEN), ("roll", ROLL_OWN),
+                                               ("zigzag", ZIGZAG_OWN)])
 def test_the_api_and_a_plan_refuse_the_same_values_by_the_same_rule(doc, chain, group,
                                                                     parameters):
     place = PLAN_PLACES[group][1]
@@ -86,14 +97,19 @@ def test_every_default_is_what_the_feature_gets_when_not_given(doc, chain):
     bag, mesh = chain
     fold = api.add_fold(mesh, (0, 0), (0, 1))
     made = {"bag": (bag, BAG), "mesh": (api.add_bag_mesh(bag), MESH), "fold": (fold, FOLD),
-            "coarsen": (api.add_coarsen(fold), COARSEN), "check": (api.add_check(fold), CHECK)}
+            "coarsen": (api.add_coarsen(fold), COARSEN), "check": (api.add_check(fold), CHECK),
+            "roll": (api.add_roll(mesh, (0, 0), (0, 1)), ROLL),
+            "zigzag": (api.add_zigzag(mesh, (0, 0), (0, 1)), ZIGZAG)}
     # the proxies' own property defaults too (an object made without the API)
     bare = {"bag": (doc.addObject("Part::FeaturePython", "BareBag"), Bag, BAG),
             "mesh": (doc.addObject("Fem::FemMeshObjectPython", "BareMesh"), BagMesh, MESH),
             "fold": (doc.addObject("Fem::FemMeshObjectPython", "BareFold"), Fold, FOLD),
             "coarsen": (doc.addObject("Fem::FemMeshObjectPython", "BareCoarsen"), Coarsen,
                         COARSEN),
-            "check": (doc.addObject("App::FeaturePython", "BareCheck"), Check, CHECK)}
+            "check": (doc.addObject("App::FeaturePython", "BareCheck"), Check, CHECK),
+            "roll": (doc.addObject("Fem::FemMeshObjectPython", "BareRoll"), Roll, ROLL),
+            "zigzag": (doc.addObject("Fem::FemMeshObjectPython", "BareZigzag"), Zigzag,
+                       ZIGZAG)}
     for group, (obj, parameters) in made.items():
         for name, (default, value) in given_defaults(obj, parameters).items():
             assert value == default, (group, name)
