@@ -1,10 +1,12 @@
-"""The workbench's commands that build the document tree: Bag, BagMesh, Fold, Coarsen and
-Check. Each runs its work as console-API lines (command_base.Command.run)."""
+"""The workbench's commands that build the document tree: Bag, BagMesh, Fold, Roll, Zigzag,
+Expand, Coarsen and Check. Each runs its work as console-API lines
+(command_base.Command.run)."""
 import FreeCADGui
 
 from ..features.bag import Bag
 from ..features.base import LayeredMeshStore, is_mesh_feature
 from ..features.check import Check
+from ..features.expand import is_fold_sequence
 from . import selection
 from .command_base import Command, console_ref
 from .fold_panel import FoldTaskPanel
@@ -74,6 +76,14 @@ class FoldMesh(Command):
     def accepts(self, objects):
         return not FreeCADGui.Control.activeDialog() and selection.selected_mesh() is not None
 
+    # the API call that adds the feature, and what it is called in the recorded lines
+    ADD, VARIABLE = "add_fold", "fold"
+
+    def line_arguments(self, base):
+        """The API arguments of the line when none is selected: along Y through the
+        middle of the mesh (the panel changes it)."""
+        return "point=({:g}, {:g}), direction=(0, 1)".format(*_middle_of(base))
+
     def Activated(self):
         base = selection.selected_mesh()
         doc = base.Document
@@ -81,11 +91,11 @@ class FoldMesh(Command):
         if line is not None:
             where = f"line=({console_ref(line[0])}, {line[1]!r})"
         else:
-            where = "point=({:g}, {:g}), direction=(0, 1)".format(*_middle_of(base))
+            where = self.line_arguments(base)
         shown = {o.Name: o.ViewObject.Visibility for o in doc.Objects
                  if getattr(o, "ViewObject", None) is not None}
-        new = self.run(doc, [f"fold = api.add_fold({console_ref(base)}, {where})"],
-                       commit=False)
+        new = self.run(doc, [f"{self.VARIABLE} = api.{self.ADD}({console_ref(base)}, "
+                             f"{where})"], commit=False)
         if new is None:
             return
         # The panel joins the open transaction; its OK commits it, Cancel aborts it and
@@ -93,6 +103,68 @@ class FoldMesh(Command):
         FreeCADGui.getDocument(doc.Name).setEdit(new[0].Name, 0)
         if FoldTaskPanel.active is not None:
             FoldTaskPanel.active.visibility.update(shown)
+
+
+class RollMesh(FoldMesh):
+    """A Roll after the selected mesh, then its task panel: three turns from a line a tenth
+    of the mesh's length inside its +X edge, or from the selected line."""
+
+    ICON = "AirbagFold_Roll"
+    MENU_TEXT = "Roll"
+    TOOLTIP = ("Roll the selected BagMesh, Fold or Coarsen from one side in turns, each\n"
+               "turn beside the package the last one landed. Select a sketch line,\n"
+               "straight edge or datum line too for the first line.")
+    ADD, VARIABLE = "add_roll", "roll"
+
+    def line_arguments(self, base):
+        x, y, _ = _near_edge(base)
+        return f"point=({x:g}, {y:g}), direction=(0, 1), side='right'"
+
+
+class ZigzagMesh(FoldMesh):
+    """A Zigzag after the selected mesh, then its task panel: three folds a tenth of the
+    mesh's length apart from its +X edge, or from the selected line."""
+
+    ICON = "AirbagFold_Zigzag"
+    MENU_TEXT = "Zigzag"
+    TOOLTIP = ("Fold the selected BagMesh, Fold or Coarsen as an accordion: folds a\n"
+               "pitch apart, their senses alternating. Select a sketch line, straight\n"
+               "edge or datum line too for the first line.")
+    ADD, VARIABLE = "add_zigzag", "zigzag"
+
+    def line_arguments(self, base):
+        x, y, pitch = _near_edge(base)
+        return (f"point=({x:g}, {y:g}), direction=(0, 1), side='right', pitch={pitch:g}, "
+                f"count=3")
+
+
+class ExpandSequence(Command):
+    """Replace the selected Roll or Zigzag by its simple Folds (one undo step)."""
+
+    ICON = "AirbagFold_Expand"
+    MENU_TEXT = "Expand into folds"
+    TOOLTIP = ("Replace the selected Roll or Zigzag by the simple Folds it is made of,\n"
+               "for editing each by hand. Undo brings it back.")
+
+    def accepts(self, objects):
+        return len(objects) == 1 and is_fold_sequence(objects[0])
+
+    def Activated(self):
+        sequence = selection.selected()[0]
+        self.run(sequence.Document, [f"folds = api.expand({console_ref(sequence)})",
+                                     "Gui.Selection.clearSelection()",
+                                     "Gui.Selection.addSelection(folds[-1])"])
+
+
+def _near_edge(mesh_obj):
+    """(x, y, d): a point a tenth of the mesh's X extent d inside its +X edge, at its
+    middle in Y."""
+    mesh = LayeredMeshStore.load(mesh_obj)
+    if mesh is None:
+        return 0.0, 0.0, 50.0
+    lo, hi = mesh.positions.min(axis=0), mesh.positions.max(axis=0)
+    tenth = round(float(hi[0] - lo[0]) / 10, 1) or 1.0
+    return round(float(hi[0]) - tenth, 3), round(float(lo[1] + hi[1]) / 2, 3), tenth
 
 
 def _middle_of(mesh_obj):
@@ -146,7 +218,11 @@ class CheckMesh(_OnOneMesh):
 FreeCADGui.addCommand("AirbagFold_BagFromSketch", BagFromSketch())
 FreeCADGui.addCommand("AirbagFold_MeshBag", MeshBag())
 FreeCADGui.addCommand("AirbagFold_Fold", FoldMesh())
+FreeCADGui.addCommand("AirbagFold_Roll", RollMesh())
+FreeCADGui.addCommand("AirbagFold_Zigzag", ZigzagMesh())
+FreeCADGui.addCommand("AirbagFold_Expand", ExpandSequence())
 FreeCADGui.addCommand("AirbagFold_Coarsen", CoarsenMesh())
 FreeCADGui.addCommand("AirbagFold_Check", CheckMesh())
 COMMANDS = ["AirbagFold_BagFromSketch", "AirbagFold_MeshBag", "AirbagFold_Fold",
+            "AirbagFold_Roll", "AirbagFold_Zigzag", "AirbagFold_Expand",
             "AirbagFold_Coarsen", "AirbagFold_Check"]

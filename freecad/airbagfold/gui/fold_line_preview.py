@@ -1,6 +1,6 @@
 """Coin nodes drawn in the 3D view while a fold is edited: the fold line across the bag, an
 arrow along its direction and the moving side as a translucent sheet (red when the fold
-fails)."""
+fails); for a roll or a zigzag, the lines of its later folds too."""
 import math
 
 from pivy import coin
@@ -79,19 +79,24 @@ class FoldLinePreview:
         self.root.addChild(line_group)
         self.view.getSceneGraph().addChild(self.root)
 
-    def update(self, box3, point, direction, side, failed=False):
-        """Redraw for the bag's 3D bounding box (xmin, ymin, zmin, xmax, ymax, zmax)."""
+    def update(self, box3, point, direction, side, failed=False, later=()):
+        """Redraw for the bag's 3D bounding box (xmin, ymin, zmin, xmax, ymax, zmax);
+        `later`: a point (x, y) of each later fold line of a sequence, parallel to the
+        first."""
         xmin, ymin, zmin, xmax, ymax, zmax = box3
-        (a, b), arrow, moving = preview_geometry((xmin, ymin, xmax, ymax), point, direction,
-                                                 side)
+        box = (xmin, ymin, xmax, ymax)
+        (a, b), arrow, moving = preview_geometry(box, point, direction, side)
         z = zmax + 0.02 * max(xmax - xmin, ymax - ymin)  # just above the stack
         self.line_colour.rgb = ERROR_COLOUR if failed else LINE_COLOUR
         line_points = [a, b] + arrow
+        for other in later:
+            line_points += list(preview_geometry(box, other, direction, side)[0])
+        counts = [2, 3] + [2] * len(later)
         self.line_coords.point.setValues(0, len(line_points),
                                          [(x, y, z) for x, y in line_points])
         self.line_coords.point.setNum(len(line_points))
-        self.lines.numVertices.setValues(0, 2, [2, 3])
-        self.lines.numVertices.setNum(2)
+        self.lines.numVertices.setValues(0, len(counts), counts)
+        self.lines.numVertices.setNum(len(counts))
         self.sheet_material.diffuseColor = ERROR_COLOUR if failed else MOVING_COLOUR
         self.sheet_coords.point.setValues(0, len(moving), [(x, y, z) for x, y in moving])
         self.sheet_coords.point.setNum(len(moving))

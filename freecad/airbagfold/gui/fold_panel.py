@@ -27,7 +27,7 @@ SIDES = FOLD["side"].rule.choices
 SENSES = FOLD["sense"].rule.choices
 
 
-def _quantity_box(unit, minimum, maximum, value, tooltip):
+def quantity_box(unit, minimum, maximum, value, tooltip):
     box = FreeCADGui.UiLoader().createWidget("Gui::QuantitySpinBox")
     box.setProperty("unit", unit)
     box.setProperty("minimum", minimum)
@@ -111,9 +111,9 @@ class FoldTaskPanel:
         buttons.addWidget(self.pick_points, 0, 1)
         buttons.addWidget(self.unlink, 1, 0)
         line_layout.addRow(buttons)
-        self.point_x = _quantity_box("mm", -1e7, 1e7, 0.0, "X of a point of the fold line")
-        self.point_y = _quantity_box("mm", -1e7, 1e7, 0.0, "Y of a point of the fold line")
-        self.angle = _quantity_box("deg", -360.0, 360.0, 90.0,
+        self.point_x = quantity_box("mm", -1e7, 1e7, 0.0, "X of a point of the fold line")
+        self.point_y = quantity_box("mm", -1e7, 1e7, 0.0, "Y of a point of the fold line")
+        self.angle = quantity_box("deg", -360.0, 360.0, 90.0,
                                    "Direction of the fold line, from +X towards +Y")
         line_layout.addRow("Point X", self.point_x)
         line_layout.addRow("Point Y", self.point_y)
@@ -122,7 +122,7 @@ class FoldTaskPanel:
 
         fold_box = QtGui.QGroupBox("Fold")
         fold_layout = QtGui.QFormLayout(fold_box)
-        self.width = _quantity_box("mm", 0.0, 1e5, FOLD["width"].default,
+        self.width = quantity_box("mm", 0.0, 1e5, FOLD["width"].default,
                                    obj.getDocumentationOfProperty("Width"))
         self.side = QtGui.QComboBox()
         self.side.addItems(list(SIDES))
@@ -134,7 +134,7 @@ class FoldTaskPanel:
         self.bend_resolution.setRange(FOLD["bend_resolution"].rule.low,
                                       FOLD["bend_resolution"].rule.high)
         self.bend_resolution.setToolTip(obj.getDocumentationOfProperty("BendResolution"))
-        self.clearance = _quantity_box("mm", 0.0, 1e4, FOLD["clearance"].default,
+        self.clearance = quantity_box("mm", 0.0, 1e4, FOLD["clearance"].default,
                                        obj.getDocumentationOfProperty("Clearance"))
         fold_layout.addRow("Width", self.width)
         fold_layout.addRow("Moving side", self.side)
@@ -226,7 +226,11 @@ class FoldTaskPanel:
         x, y = self.point_x.property("rawValue"), self.point_y.property("rawValue")
         self.preview.update(tuple(lo) + tuple(hi), (x, y),
                             _direction_of(self.angle.property("rawValue")),
-                            SIDES[self.side.currentIndex()], failed)
+                            SIDES[self.side.currentIndex()], failed, self._later_lines())
+
+    def _later_lines(self):
+        """Points of the fold lines drawn after the first (a Roll's, a Zigzag's): none."""
+        return ()
 
     # -- changes ---------------------------------------------------------------------------
 

@@ -16,6 +16,7 @@ from ..io.render import BEND_TINT, PART_COLOURS, TRANSIENT_TINT
 from .check_panel import CheckTaskPanel
 from .display import hide, is_restoring, refresh_icon
 from .fold_panel import FoldTaskPanel
+from .sequence_panel import SequenceTaskPanel
 
 # FEM's mesh display modes, most readable first: element edges, no node dots (which
 # clutter a fine mesh); names may differ between FreeCAD releases.
@@ -118,6 +119,7 @@ class ViewProviderFold(ViewProviderBagMesh):
     ERROR_ICON = "AirbagFold_FoldError"
     # Other results reuse this view provider (Coarsen): the fold panel is for folds only.
     PANEL_TYPE = "AirbagFold::Fold"
+    PANEL = FoldTaskPanel
 
     def _has_panel(self, obj):
         return getattr(getattr(obj, "Proxy", None), "Type", None) == self.PANEL_TYPE
@@ -138,7 +140,7 @@ class ViewProviderFold(ViewProviderBagMesh):
             return super().setEdit(vobj, mode)
         if mode != 0:
             return None  # FreeCAD's own modes (transform, ...)
-        FreeCADGui.Control.showDialog(FoldTaskPanel(vobj.Object))
+        FreeCADGui.Control.showDialog(self.PANEL(vobj.Object))
         return True
 
     def unsetEdit(self, vobj, mode=0):
@@ -156,6 +158,21 @@ class ViewProviderFold(ViewProviderBagMesh):
             return True  # another panel is open: leave it be
         FreeCADGui.ActiveDocument.setEdit(vobj.Object.Name, 0)
         return True
+
+
+class ViewProviderRoll(ViewProviderFold):
+    """Roll result: as a Fold's; its task panel has the roll's parameters too."""
+
+    ICON = "AirbagFold_Roll"
+    PANEL_TYPE = "AirbagFold::Roll"
+    PANEL = SequenceTaskPanel
+
+
+class ViewProviderZigzag(ViewProviderRoll):
+    """Zigzag result: as a Roll's."""
+
+    ICON = "AirbagFold_Zigzag"
+    PANEL_TYPE = "AirbagFold::Zigzag"
 
 
 class ViewProviderCoarsen(ViewProviderFold):
@@ -243,6 +260,8 @@ def _draw_as_mesh(vobj):
 VIEW_PROVIDERS = {"AirbagFold::Bag": ViewProviderBag,
                   "AirbagFold::BagMesh": ViewProviderBagMesh,
                   "AirbagFold::Fold": ViewProviderFold,
+                  "AirbagFold::Roll": ViewProviderRoll,
+                  "AirbagFold::Zigzag": ViewProviderZigzag,
                   "AirbagFold::Coarsen": ViewProviderCoarsen,
                   "AirbagFold::Check": ViewProviderCheck}
 

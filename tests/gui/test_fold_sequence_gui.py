@@ -1,0 +1,32 @@
+"""The Roll, Zigzag and Expand commands and the sequence task panel in the real FreeCAD GUI
+(under Xvfb). fold_sequence_session.py does the work inside FreeCAD; this test judges what
+it wrote."""
+import pytest
+
+from freecad_gui import ARTIFACTS, assert_all_checks_passed, assert_no_traceback, run_session
+
+OUT = ARTIFACTS / "gui_fold_sequence"
+TIMEOUT = 240
+
+
+@pytest.fixture(scope="module")
+def session():
+    return run_session("fold_sequence_session.py", OUT, TIMEOUT)
+
+
+def test_session_ran_without_error(session):
+    assert session["error"] is None, session["error"]
+
+
+def test_no_python_errors_in_log(session):
+    assert_no_traceback(OUT)
+
+
+def test_all_checks_passed(session):
+    assert_all_checks_passed(session, 20)
+
+
+def test_pictures_written(session):
+    for name in ("roll_panel.png", "roll_panel_form.png", "roll_expanded.png"):
+        path = OUT / name
+        assert path.is_file() and path.stat().st_size > 5000, name
