@@ -18,3 +18,18 @@ def test_readme_console_example_runs(freecad, tmp_path, monkeypatch):
         assert namespace["arrays"].n_nodes == namespace["figures"]["nodes"]
     finally:
         freecad.closeDocument(namespace["doc"].Name)
+
+
+def test_readme_roll_and_zigzag_example_runs(freecad, doc):
+    """The "Rolls and zigzags" block, on the console example's mesh (a 640 mm disc at
+    10 mm)."""
+    from freecad.airbagfold import api
+    text = open(os.path.join(REPO, "README.md"), encoding="utf-8").read()
+    section = text.split("## Rolls and zigzags", 1)[1]
+    code = re.search(r"```python\n(.*?)```", section, re.S).group(1)
+    mesh = api.add_bag_mesh(api.add_bag(api.disc_outline(640, doc=doc), gap=0.4), size=10)
+    namespace = {"App": freecad, "api": api, "doc": doc, "mesh": mesh}
+    exec(compile(code, "README.md", "exec"), namespace)
+    folds = namespace["folds"]
+    assert len(folds) == 3 and namespace["zigzag"].Base is folds[-1]
+    assert namespace["zigzag"].LayerCount >= 8

@@ -1,0 +1,98 @@
+"""Benchmark: a Roll and a Zigzag on the paper's bag at about 40k and 160k elements.
+
+Run: tools/freecad-python benchmarks/fold_sequence_benchmark.py [--sizes 4.4 2.2]
+         [--meshes DIR]
+Meshes come from real Gmsh through FreeCAD (fold_benchmark.py's child; not timed); each
+size then runs in its own process.  Times the issue's roll (five turns from x = 260, where
+five simple folds 60 mm apart were refused at the fourth) and a zigzag of four pleats 65 mm
+apart from x = -260, each on the flat bag (core/fold_sequence, the penetration check on),
+and prints the time per simple fold, the total, the lines placed, the layers, the area
+change and the largest edge stretch and compression (signed edge strain, every kind).
+"""
+import argparse
+import json
+import os
+import sys
+import tempfile
+import time
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path[:0] = [REPO, os.path.join(REPO, "benchmarks")]
+
+from fold_benchmark import child_row, mesh_in_child  # noqa: E402
+
+Y = (0.0, 1.0)
+
+
+def sequences():
+    """name -> (run(mesh, progress) -> SequenceResult)."""
+    from freecad.airbagfold.core.fold import FoldSpec
+    from freecad.airbagfold.core.fold_sequence import RollSpec, ZigzagSpec, roll, zigzag
+    return {
+        "roll, 5 turns from x = 260": lambda mesh, progress: roll(
+            mesh, RollSpec(FoldSpec((260.0, 0.0), Y, 4.0, "right", "clockwise"), turns=5),
+            progress),
+        "zigzag, 4 pleats 65 mm apart from x = -260": lambda mesh, progress: zigzag(
+            mesh, ZigzagSpec(FoldSpec((-260.0, 0.0), Y, 4.0, "left", "anticlockwise"),
+                             pitch=65.0, count=4), progress)}
+
+
+def run_sequences(path):
+    from freecad.airbagfold.core.fidelity import signed_edge_strain
+    from freecad.airbagfold.core.geometry import element_areas
+    from freecad.airbagfold.core.layered_mesh import LayeredMesh
+    from freecad.airbagfold.core.report import layer_count
+    flat = LayeredMesh.load(path)
+    rows = {}
+    for name, make in sequences().items():
+        marks = []
+        started = time.perf_counter()
+        result = make(flat, lambda k, n, spec: marks.append(time.perf_counter()))
+        total = time.perf_counter() - started
+        marks.append(started + total)
+        mesh = result.mesh
+        area = element_areas(mesh.positions, mesh.elements).sum()
+        ref = element_areas(mesh.reference, mesh.elements).sum()
+        strain = signed_edge_strain(mesh).strain
+        rows[name] = {
+            "fold_seconds": [b - a for a, b in zip(marks, marks[1:])],
+            "total_seconds": total, "lines": [s.point[0] for s in result.folds],
+            "layers": layer_count(mesh), "area_change_percent": 100 * (area / ref - 1),
+            "stretch_max_percent": 100 * float(strain.max()),
+            "compression_max_percent": -100 * float(strain.min()),
+            "elements_after": mesh.n_elements}
+    return {"elements": flat.n_elements, "sequences": rows}
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--sizes", type=float, nargs="+", default=[4.4, 2.2],
+                        help="element sizes in mm (defaults give about 40k and 160k)")
+    parser.add_argument("--meshes", metavar="DIR", help="keep the meshes in DIR and reuse them")
+    parser.add_argument("--child", help=argparse.SUPPRESS)
+    args = parser.parse_args()
+    if args.child:
+        print(json.dumps(run_sequences(args.child)))
+        return
+    with tempfile.TemporaryDirectory() as scratch:
+        folder = args.meshes or scratch
+        os.makedirs(folder, exist_ok=True)
+        for size in args.sizes:
+            path = os.path.join(folder, f"bag_{size}.npz")
+            if not (args.meshes and os.path.exists(path)):
+                mesh_in_child(size, path)
+            row = child_row(__file__, ["--child", path])
+            for name, seq in row["sequences"].items():
+                print(f"size {size:4.1f} mm, {row['elements']:7d} elements, {name}: "
+                      f"{seq['total_seconds']:.2f} s ("
+                      + " ".join(f"{t:.2f}" for t in seq["fold_seconds"])
+                      + "); lines x = " + ", ".join(f"{x:.1f}" for x in seq["lines"])
+                      + f"; {seq['layers']} layers, area change "
+                      f"{seq['area_change_percent']:+.4f} %, largest edge stretch "
+                      f"{seq['stretch_max_percent']:.1f} %, compression "
+                      f"{seq['compression_max_percent']:.1f} %",
+                      flush=True)
+
+
+if __name__ == "__main__":
+    main()
