@@ -37,53 +37,89 @@ def judged(obj, path):
 
 
 @pytest.fixture(scope="module")
-def disc_doc(freecad):
+def disc(freecad, tmp_path_factory):
     """The paper's 640 mm disc at 10 mm, rolled from x = 260 in five turns (the issue's
-    five folds 60 mm apart were refused at the fourth)."""
+    five folds 60 mm apart were refused at the fourth), and, apart, folded in a zigzag of
+    four pleats 65 mm apart from x = -260; each judged on its deck."""
     doc = freecad.newDocument("T_fold_sequences")
+    out = tmp_path_factory.mktemp("fold_sequences")
     mesh = api.add_bag_mesh(api.add_bag(api.disc_outline(640, doc=doc), gap=GAP), size=10)
     roll = api.add_roll(mesh, point=(260, 0), direction=(0, 1), turns=5, width=4,
                         side="right", sense="clockwise")
+    zigzag = api.add_zigzag(mesh, point=(-260, 0), direction=(0, 1), pitch=65, count=4,
+                            width=4, side="left", sense="anticlockwise")
     doc.recompute()
-    yield doc, mesh, roll
+    for obj in (roll, zigzag):
+        assert api.error_of(obj) is None, api.error_of(obj)
+    yield {"roll": (roll, *judged(roll, str(out / "roll.k"))),
+           "zigzag": (zigzag, *judged(zigzag, str(out / "zigzag.k")))}
     freecad.closeDocument(doc.Name)
 
 
-def test_the_issues_roll_folds_in_five_turns(disc_doc, tmp_path):
-    doc, mesh, roll = disc_doc
-    assert api.error_of(roll) is None, api.error_of(roll)
+def test_the_issues_roll_folds_in_five_turns(disc):
+    roll, change, fidelity, deck = disc["roll"]
     xs = [p.x for p in roll.FoldPoints]
     assert len(xs) == 5 and xs[0] == 260 and np.all(np.diff(xs) < -60)
     assert roll.FoldSenses == ["clockwise"] * 5
     assert roll.LayerCount == 2 + 2 * 5
-    change, fidelity, deck = judged(roll, str(tmp_path / "roll.k"))
     assert abs(change) < 0.0002
     # five turns the width apart: a package, not air
     z = np.array([xyz[2] for xyz in deck[0].values()])
     assert np.ptp(z) <= 5 * (4.0 + GAP) + GAP + 1e-3
     assert api.report(roll)["edge_strain"]["flat"]["max_percent"] < 1e-6
-    assert fidelity["stretch_max"] < 15.0, fidelity
 
 
-def test_a_zigzag_nests_without_penetration(disc_doc, tmp_path):
-    """Four pleats 65 mm apart from x = -260 of the disc, over the top first."""
-    doc, mesh, roll = disc_doc
-    zigzag = api.add_zigzag(mesh, point=(-260, 0), direction=(0, 1), pitch=65, count=4,
-                            width=4, side="left", sense="anticlockwise")
-    try:
-        doc.recompute()
-        assert api.error_of(zigzag) is None, api.error_of(zigzag)
-        assert [p.x for p in zigzag.FoldPoints] == pytest.approx([-260, -195, -130, -65])
-        assert zigzag.FoldSenses == ["anticlockwise", "clockwise"] * 2
-        assert zigzag.LayerCount == 2 + 2 * 4
-        change, fidelity, deck = judged(zigzag, str(tmp_path / "zigzag.k"))
-        # four pleats the width apart, nested: no air piled up
-        z = np.array([xyz[2] for xyz in deck[0].values()])
-        assert np.ptp(z) <= 4 * (4.0 + GAP) + GAP + 1e-3
-        assert abs(change) < 0.0002
-        assert fidelity["stretch_max"] < 15.0, fidelity
-    finally:
-        doc.removeObject(zigzag.Name)
+def test_a_zigzag_nests_without_penetration(disc):
+    """Four pleats, over the top first: a Z, two layers and a width per fold."""
+    zigzag, change, fidelity, deck = disc["zigzag"]
+    assert [p.x for p in zigzag.FoldPoints] == pytest.approx([-260, -195, -130, -65])
+    assert zigzag.FoldSenses == ["anticlockwise", "clockwise"] * 2
+    assert zigzag.LayerCount == 2 + 2 * 4
+    assert abs(change) < 0.0002
+    z = np.array([xyz[2] for xyz in deck[0].values()])
+    assert np.ptp(z) <= 4 * (4.0 + GAP) + GAP + 1e-3
+
+
+# issue 17's fidelity targets on the decks (un-coarsened), the measured figure where one
+# is not met
+def _target(figure, limit, measured):
+    return pytest.mark.xfail(strict=True, reason=f"issue 17: {figure} <= {limit}; the deck "
+                             f"measures {measured}")
+
+
+BOTH = ("roll", "zigzag")
+
+
+@pytest.mark.parametrize("kind", BOTH)
+def test_little_fabric_strained_over_5_percent(disc, kind):
+    assert disc[kind][2]["share_over_5"] <= 1.0            # roll 0.06 %, zigzag 0.19 %
+
+
+@pytest.mark.parametrize("kind", BOTH)
+def test_no_edge_stretched_over_30_percent(disc, kind):
+    assert disc[kind][2]["stretch_max"] <= 30.0            # roll 12.2 %, zigzag 12.8 %
+
+
+@pytest.mark.parametrize("kind", BOTH)
+def test_strain_p99_at_most_5_percent(disc, kind):
+    assert disc[kind][2]["abs_p99"] <= 5.0                 # roll 2.3 %, zigzag 3.0 %
+
+
+@pytest.mark.parametrize("kind", [
+    pytest.param("roll", marks=_target("fabric with an edge |e| > 1 %", "15 % of the area",
+                                       "15.1 % on the five-turn roll")),
+    "zigzag"])                                             # zigzag 12.6 %
+def test_most_fabric_strained_under_1_percent(disc, kind):
+    assert disc[kind][2]["share_over_1"] <= 15.0
+
+
+@pytest.mark.parametrize("kind", [
+    pytest.param("roll", marks=_target("stretch of the rim part's edges", "10 %",
+                                       "11.6 % where the roll's bends cross the rim")),
+    pytest.param("zigzag", marks=_target("stretch of the rim part's edges", "10 %",
+                                         "12.4 % where the pleats' bends cross the rim"))])
+def test_rim_stretched_at_most_10_percent(disc, kind):
+    assert disc[kind][2]["rim_stretch_max"] <= 10.0
 
 
 def test_editing_the_turns_refolds_it_and_what_follows(doc):
