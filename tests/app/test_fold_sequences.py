@@ -138,6 +138,24 @@ def test_editing_the_turns_refolds_it_and_what_follows(doc):
     assert api.report(after)["closed"]
 
 
+def test_a_roll_follows_a_sketch_line_or_the_first_width(doc, freecad):
+    import Part
+    mesh = api.add_bag_mesh(api.add_bag(api.disc_outline(300, doc=doc)), size=15)
+    lines = doc.addObject("Sketcher::SketchObject", "Lines")
+    lines.addGeometry(Part.LineSegment(freecad.Vector(100, -200, 0),
+                                       freecad.Vector(100, 200, 0)))
+    doc.recompute()
+    roll = api.add_roll(mesh, line=(lines, "Edge1"), turns=2)
+    inside = api.add_roll(mesh, direction=(0, 1), first_width=40, turns=1)
+    doc.recompute()
+    assert roll.FoldPoints[0].x == pytest.approx(100) and len(roll.FoldPoints) == 2
+    assert inside.FoldPoints[0].x == pytest.approx(150 - 40, abs=0.5)   # the disc's edge
+    lines.movePoint(0, 1, freecad.Vector(110, -200, 0))
+    lines.movePoint(0, 2, freecad.Vector(110, 200, 0))
+    doc.recompute()
+    assert roll.FoldPoints[0].x == pytest.approx(110)
+
+
 def test_a_failing_turn_names_itself_and_keeps_upstream(doc):
     mesh = api.add_bag_mesh(api.add_bag(api.disc_outline(300, doc=doc)), size=15)
     zigzag = api.add_zigzag(mesh, point=(100, 0), direction=(0, 1), pitch=300, count=2)

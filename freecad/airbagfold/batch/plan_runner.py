@@ -152,6 +152,8 @@ def _write_results(plan, doc, steps, report, folder, pictures, progress):
         for k, obj in enumerate(steps):
             picture = f"{name}_step{k}.png"
             title = f"{name}: {'flat bag' if k == 0 else f'after fold {k}'}"
+            if getattr(obj, "FoldPoints", None):           # a Roll or a Zigzag
+                title = f"{name}: after {obj.Label} ({len(obj.FoldPoints)} folds)"
             if hasattr(obj, "CoarsenSeconds"):
                 title = f"{name}: coarsened"
             render_png(api.layered_mesh(obj), os.path.join(folder, picture), title,
