@@ -14,8 +14,8 @@ import FreeCAD
 from ..core.errors import AirbagFoldError
 from ..core.fold_sequence import RollSpec, ZigzagSpec, roll, zigzag
 from ..core.parameters import ROLL, ZIGZAG
-from .base import add_parameter_property, add_property, base_mesh, property_value
-from .base import stage_messages, store_mesh_result
+from .base import (add_parameter_property, add_property, base_mesh, property_value,
+                   stage_messages, store_mesh_result)
 from .fold import Fold
 
 # the sequence's own parameters held by properties of their own kind
