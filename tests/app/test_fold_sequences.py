@@ -227,3 +227,19 @@ def test_the_roll_and_zigzag_example_plan(tmp_path, freecad):
     ref = sum(polygon_area([reference[n] for n in p]) for p in polys)
     assert abs(area / ref - 1) < 0.0002
     assert report["layers"] >= 8
+
+
+def test_the_five_turn_roll_example_plan(tmp_path, freecad):
+    """examples/roll_five_turns.json: the issue's refused sequence as one Roll, coarsened;
+    judged on the deck."""
+    report = run_plan(os.path.join(REPO, "examples", "roll_five_turns.json"),
+                      str(tmp_path), pictures=False)
+    assert [s["label"] for s in report["steps"]][1:] == ["Roll001", "Coarsen"]
+    nodes, shells, _, reference = read_deck(str(tmp_path / "roll_five_turns.k"))
+    polys = [polygon_of(conn) for _, conn in shells.values()]
+    assert edge_check(polys) == (0, 0)
+    assert count_self_intersections(nodes, polys) == 0
+    area = sum(polygon_area([nodes[n] for n in p]) for p in polys)
+    ref = sum(polygon_area([reference[n] for n in p]) for p in polys)
+    assert abs(area / ref - 1) < 0.0002
+    assert report["layers"] == 12
