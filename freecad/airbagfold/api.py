@@ -206,7 +206,8 @@ def add_roll(base, point=None, direction=None, turns=ROLL["turns"].default,
 
     point, direction or line: the first line, as for add_fold; first_width > 0 places it
     that far inside the edge of the moving side instead (mm); length > 0: as many turns
-    as keep every line within `length` mm of that edge (turns is then ignored); margin:
+    as keep every line within `length` mm of that edge and inside the bag (turns is then
+    ignored; a length beyond the bag rolls all of it); margin:
     flat fabric left between a turn's bend and the package (mm); width, side, sense,
     bend_resolution, clearance, relax: every simple fold's, as for add_fold.
     """

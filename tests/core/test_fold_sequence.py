@@ -85,6 +85,16 @@ def test_a_roll_by_length_makes_the_turns_that_fit(bag, rolled):
     assert [s.point[0] for s in roll(bag, spec).folds] == pytest.approx(xs[:2])
 
 
+def test_a_roll_longer_than_the_bag_rolls_it_to_the_far_edge(bag):
+    spec = RollSpec(FoldSpec((150.0, 0.0), Y, 4.0, "right", "clockwise"), length=1000.0)
+    rolled = roll(bag, spec)
+    assert -200 < rolled.folds[-1].point[0] < -150 and len(rolled.folds) == 5
+    assert_sound(rolled.mesh, bag)
+    with pytest.raises(AirbagFoldError, match="turn 6: the roll reaches the far edge of the "
+                                              "bag after 5 turns"):
+        roll(bag, RollSpec(spec.fold, turns=6))
+
+
 def test_a_roll_from_the_first_width(bag):
     spec = RollSpec(FoldSpec((0.0, 0.0), Y, 4.0, "right", "clockwise"), turns=1,
                     first_width=40.0)

@@ -36,6 +36,12 @@ def edge_offset(mesh, spec):
     return float(FoldFrame.of(spec).across(mesh.positions).max())
 
 
+def crosses(mesh, spec):
+    """Whether the mesh has fabric on both sides of the line of `spec`."""
+    t = FoldFrame.of(spec).across(mesh.positions)
+    return bool(t.min() < 0 < t.max())
+
+
 def bend_take(mesh, spec):
     """The fabric the bend of `spec` takes beyond its line (mm): half a turn at the radius
     of the innermost layer at the line, about the axis the fold would take (its tight
@@ -54,11 +60,15 @@ def line_beside(mesh, spec, moved, margin, rounds=3):
     """`spec` with its line moved into its stationary side until the fabric in `moved` (a
     node mask of `mesh`: the package the last fold landed) lies beyond the bend's take
     plus `margin` on its moving side.  The take depends on the package's height above the
-    fabric at the line, so the line is placed a few times over."""
+    fabric at the line, so the line is placed a few times over.  Returns the spec and the
+    line's offset from `spec`'s; the spec is None when the line would leave the bag (no
+    fabric left on its stationary side)."""
     frame = FoldFrame.of(spec)
     near = float(frame.across(mesh.positions[moved]).min())      # package edge, from spec
     offset = near - margin
     for _ in range(rounds):
+        if not crosses(mesh, line_at(spec, offset)):
+            return None, offset
         take = bend_take(mesh, line_at(spec, offset))
         wanted = near - take - margin
         if abs(wanted - offset) < 1e-3:

@@ -6,7 +6,8 @@ The first line is given (or placed `first_width` inside the moving side's edge);
 later line is placed beside the package the last turn landed, beyond the fabric the bend
 takes (placement.line_beside), so that every line crosses flat fabric only and the turns
 grow wider as the roll grows.  `turns` turns are made, or, with `length` set, as many as
-keep every line within `length` of the edge.
+keep every line within `length` of the edge (and inside the bag: a length beyond it rolls
+the whole bag).
 """
 from dataclasses import dataclass
 
@@ -61,6 +62,9 @@ def roll(mesh, spec, progress=None):
         following, offset = line_beside(folded, current, moved_nodes(folded, mesh),
                                         spec.margin)
         mesh = folded
-        if spec.length and depth - offset > spec.length + 1e-9:
+        if following is None and not spec.length:
+            raise AirbagFoldError(f"turn {len(made) + 1}: the roll reaches the far edge of "
+                                  f"the bag after {len(made)} turns")
+        if following is None or (spec.length and depth - offset > spec.length + 1e-9):
             return SequenceResult(mesh, made)
         current, depth = following, depth - offset
