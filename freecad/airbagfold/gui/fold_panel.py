@@ -114,7 +114,7 @@ class FoldTaskPanel:
         self.point_x = quantity_box("mm", -1e7, 1e7, 0.0, "X of a point of the fold line")
         self.point_y = quantity_box("mm", -1e7, 1e7, 0.0, "Y of a point of the fold line")
         self.angle = quantity_box("deg", -360.0, 360.0, 90.0,
-                                   "Direction of the fold line, from +X towards +Y")
+                                  "Direction of the fold line, from +X towards +Y")
         line_layout.addRow("Point X", self.point_x)
         line_layout.addRow("Point Y", self.point_y)
         line_layout.addRow("Direction", self.angle)
@@ -123,7 +123,7 @@ class FoldTaskPanel:
         fold_box = QtGui.QGroupBox("Fold")
         fold_layout = QtGui.QFormLayout(fold_box)
         self.width = quantity_box("mm", 0.0, 1e5, FOLD["width"].default,
-                                   obj.getDocumentationOfProperty("Width"))
+                                  obj.getDocumentationOfProperty("Width"))
         self.side = QtGui.QComboBox()
         self.side.addItems(list(SIDES))
         self.side.setToolTip(obj.getDocumentationOfProperty("Side"))
@@ -135,7 +135,7 @@ class FoldTaskPanel:
                                       FOLD["bend_resolution"].rule.high)
         self.bend_resolution.setToolTip(obj.getDocumentationOfProperty("BendResolution"))
         self.clearance = quantity_box("mm", 0.0, 1e4, FOLD["clearance"].default,
-                                       obj.getDocumentationOfProperty("Clearance"))
+                                      obj.getDocumentationOfProperty("Clearance"))
         fold_layout.addRow("Width", self.width)
         fold_layout.addRow("Moving side", self.side)
         fold_layout.addRow("Sense", self.sense)
