@@ -97,7 +97,7 @@ def test_little_fabric_strained_over_5_percent(disc, kind):
 
 @pytest.mark.parametrize("kind", BOTH)
 def test_no_edge_stretched_over_30_percent(disc, kind):
-    assert disc[kind][2]["stretch_max"] <= 30.0            # roll 12.2 %, zigzag 12.8 %
+    assert disc[kind][2]["stretch_max"] <= 30.0            # roll 12.2 %, zigzag 13.3 %
 
 
 @pytest.mark.parametrize("kind", BOTH)
