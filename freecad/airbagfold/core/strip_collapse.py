@@ -14,8 +14,8 @@ import numpy as np
 
 def _side_table(el, n_nodes):
     """Cyclic nodes (a triangle's first node repeated as its fourth), the undirected key of
-    every side (-1 for a triangle's missing fourth) and the element across every side
-    (-1 if none), as (m, 4) arrays."""
+    every side (-1 for a triangle's missing fourth), the element across every side (-1 if
+    none) and that side's place in the element across, as (m, 4) arrays."""
     c4 = np.where(el[:, 3:4] >= 0, el, np.concatenate([el[:, :3], el[:, :1]], axis=1))
     nxt = np.roll(c4, -1, axis=1)
     tri = el[:, 3] < 0
@@ -26,10 +26,13 @@ def _side_table(el, n_nodes):
     order = np.argsort(flat, kind="stable")
     k = flat[order]
     across = np.full(flat.shape, -1, dtype=np.int64)
+    across_side = np.full(flat.shape, -1, dtype=np.int64)
     pair = np.flatnonzero((k[1:] == k[:-1]) & (k[1:] >= 0))
     across[order[pair]] = order[pair + 1] // 4
     across[order[pair + 1]] = order[pair] // 4
-    return c4, nxt, key, across.reshape(key.shape)
+    across_side[order[pair]] = order[pair + 1] % 4
+    across_side[order[pair + 1]] = order[pair] % 4
+    return c4, nxt, key, across.reshape(key.shape), across_side.reshape(key.shape)
 
 
 def strip_rings(pos, ref, el, short, is_sliver, frozen, start_side=None):
@@ -38,20 +41,27 @@ def strip_rings(pos, ref, el, short, is_sliver, frozen, start_side=None):
     worth collapsing; start_side: per element, the side of a start quad to collapse (-1:
     its shortest)."""
     n = len(pos)
-    c4, nxt, key, across = _side_table(el, n)
+    c4, nxt, key, across, across_side = _side_table(el, n)
     ref_len = np.linalg.norm(ref[nxt] - ref[c4], axis=2)
     quad = el[:, 3] >= 0
-    used_el = np.zeros(len(el), dtype=bool)
+    # a side whose key its element has twice (degenerate) cannot carry a ring
+    repeated = (key[:, :, None] == key[:, None, :]).sum(axis=2) != 1
+    # the walk reads single entries: Python lists are much faster at that than arrays
+    short_side = (ref_len <= short).tolist()
+    across_l, across_side_l = across.tolist(), across_side.tolist()
+    triangle, repeated = (~quad).tolist(), repeated.tolist()
+    first_short = np.argmin(ref_len, axis=1).tolist()
+    used_el = [False] * len(el)
     rings = []
-    for start in np.flatnonzero(is_sliver & quad):
+    for start in np.flatnonzero(is_sliver & quad).tolist():
         if used_el[start]:
             continue
-        k0 = int(np.argmin(ref_len[start]))
+        k0 = first_short[start]
         if start_side is not None and start_side[start] >= 0:
             k0 = int(start_side[start])
-            if ref_len[start, k0] > short:
+            if not short_side[start][k0]:
                 continue
-        if ref_len[start, (k0 + 2) % 4] > short:
+        if not short_side[start][(k0 + 2) % 4]:
             continue
         # walk both ways from the start quad's short side pair
         chain, ok = [start], True
@@ -59,19 +69,19 @@ def strip_rings(pos, ref, el, short, is_sliver, frozen, start_side=None):
         for first_side in (k0, (k0 + 2) % 4):
             e, k = start, first_side
             while True:
-                other = int(across[e, k])
+                other = across_l[e][k]
                 if other < 0 or other == start:
                     ends.append("closed" if other == start else "open")
                     break
-                if el[other, 3] < 0:
+                if triangle[other]:
                     ends.append(("triangle", other))
                     break
-                ks = np.flatnonzero(key[other] == key[e, k])
-                if len(ks) != 1:
+                side = across_side_l[e][k]
+                if repeated[other][side]:
                     ok = False
                     break
-                opp = (int(ks[0]) + 2) % 4
-                if ref_len[other, opp] > short or used_el[other]:
+                opp = (side + 2) % 4
+                if not short_side[other][opp] or used_el[other]:
                     ends.append("long")
                     break
                 chain.append(other)
@@ -84,7 +94,8 @@ def strip_rings(pos, ref, el, short, is_sliver, frozen, start_side=None):
         if not ok or any(end in ("open", "long") for end in ends):
             continue
         rings.append((chain, k0))
-        used_el[chain] = True
+        for e in chain:
+            used_el[e] = True
     return rings, c4
 
 
