@@ -368,3 +368,21 @@ def test_a_plans_coarsen_after_an_imported_bag_keeps_its_ids_unless_told(foreign
     assert load_plan(plan_of(folder, given, coarsen={"remesh": True}))["coarsen"] == {
         "remesh": True}
     assert load_plan(PAPER)["coarsen"] == {}          # a drawn bag: the API's default
+
+
+def test_a_roll_and_its_expansion_after_an_imported_bag_keep_the_ids(own_deck, doc, tmp_path):
+    _, path = own_deck
+    bag = api.add_imported_bag(path, doc=doc)
+    roll = api.add_roll(bag, point=(70, 0), direction=(0, 1), turns=2, side="right",
+                        sense="clockwise")
+    doc.recompute()
+    flat, rolled = api.layered_mesh(bag), api.layered_mesh(roll)
+    assert rolled.ids is not None and set(flat.ids.node) <= set(rolled.ids.node)
+    assert rolled.ids.node[~np.isin(rolled.ids.node, flat.ids.node)].min() > flat.ids.node_top
+    nodes, _, parts, _ = read_deck(api.export(roll, str(tmp_path / "roll.k")))
+    assert sorted(nodes) == sorted(rolled.ids.node.tolist())
+    assert parts == {1: "bottom panel", 2: "top panel", 3: "rim"}
+    folds = api.expand(roll)
+    doc.recompute()
+    last = api.layered_mesh(folds[-1])
+    assert set(flat.ids.node) <= set(last.ids.node)
