@@ -25,7 +25,7 @@ from .adapters import outline_sketch
 from .core.errors import AirbagFoldError
 from .core.report import mesh_report
 from .core.parameters import (BAG, CHECK, COARSEN, FOLD, IMPORT, INFLATION, MESH, OUTLINE,
-                              ROLL, ZIGZAG, checked)
+                              ROLL, TUCK, ZIGZAG, checked)
 from .features.bag import Bag
 from .features.bag_mesh import BagMesh
 from .features.imported_bag import AUTOMATIC, ImportedBag, import_mesh
@@ -33,6 +33,7 @@ from .features.base import LayeredMeshStore, is_mesh_feature, upstream_bag_mesh
 from .features import fold_line
 from .features.fold import Fold
 from .features.fold_sequence import Roll, Zigzag
+from .features.tuck import Tuck
 from .features import expand as sequence_expansion
 from .features.coarsen import Coarsen
 from .features.check import Check, stored_report
@@ -263,6 +264,26 @@ def add_zigzag(base, point=None, direction=None, pitch=ZIGZAG["pitch"].default,
                      clearance=clearance, relax=relax)
     return _fold_feature(base, Zigzag, name, ZIGZAG, values, point, direction, line,
                          "add_zigzag")
+
+
+def add_tuck(base, point=None, direction=None, width=TUCK["width"].default,
+             side=TUCK["side"].default, depth=TUCK["depth"].default,
+             ramp=TUCK["ramp"].default, bend_resolution=TUCK["bend_resolution"].default,
+             clearance=TUCK["clearance"].default, name="Tuck", line=None):
+    """Tuck feature after `base` (a BagMesh, a Fold, a Tuck, ...): the part beyond the line
+    (`side` of it) pushed in between the stationary layers, its top layers turning down
+    and its bottom layers up (docs/api.md, "Tucks").
+
+    point, direction or line: the tuck line, as for add_fold; width: the gap each of the
+    two bends keeps between its layers (mm); depth: how far in the stationary layers part
+    (mm; 0: as deep as the part beyond the line reaches, no less); ramp: length over which
+    the parted layers come together beyond the depth and toward the ends of the line
+    (mm); bend_resolution: element rows per half turn (1 to 64); clearance: as for
+    add_fold.
+    """
+    values = checked(TUCK, width=width, side=side, depth=depth, ramp=ramp,
+                     bend_resolution=bend_resolution, clearance=clearance)
+    return _fold_feature(base, Tuck, name, TUCK, values, point, direction, line, "add_tuck")
 
 
 def expand(obj):

@@ -34,3 +34,15 @@ def shared_seam_panels(nx, ny, width, height):
     positions = np.concatenate([p, p[inner]])
     elements = np.concatenate([e, other[e][:, ::-1]])
     return positions, elements, np.repeat([0, 1], len(e))
+
+
+def disc_panels(n, radius, gap):
+    """Bottom and top panels of a disc, an n x n quad grid mapped onto it (the square's
+    boundary onto the circle)."""
+    p, e = grid(n, n, 2.0, 2.0)
+    x, y = p[:, 0], p[:, 1]
+    disc = np.stack([radius * x * np.sqrt(1 - y * y / 2), radius * y * np.sqrt(1 - x * x / 2),
+                     np.zeros(len(p))], axis=1)
+    top = disc.copy()
+    top[:, 2] = gap
+    return np.concatenate([disc, top]), np.concatenate([e, e + len(p)])

@@ -10,7 +10,8 @@ import re
 
 from ..core.errors import AirbagFoldError
 from ..core.parameters import (BAG, COARSEN, FOLD, IMPORT, MESH, OUTLINE,
-                               REMESH_AFTER_IMPORT, ROLL, ZIGZAG, OneOf, Parameter)
+                               REMESH_AFTER_IMPORT, ROLL, TUCK, ZIGZAG, OneOf,
+                               Parameter)
 from ..io.mesh_import import IMPORT_FORMATS
 from ..io.options import ExportOptions
 
@@ -142,7 +143,23 @@ SEQUENCES = {"roll": (ROLL, (), ("turns", "length", "first_width", "margin")),
              "zigzag": (ZIGZAG, ("pitch",), ("count", "first_width"))}
 
 
+# a fold entry with a "tuck" object is a tuck: the entry gives its line and side (and the
+# clearance), the object the tuck's own parameters (every one optional)
+TUCK_KEYS = ("point", "direction", "side")
+TUCK_OPTIONS = ("width", "depth", "ramp", "bend_resolution")
+
+
+def _tuck(value, where):
+    _keys(value, where, required=TUCK_KEYS, optional=("clearance", "tuck"))
+    tuck = _parameters(value, where, TUCK, TUCK_KEYS + ("clearance",))
+    _keys(value["tuck"], f"{where}.tuck", optional=TUCK_OPTIONS)
+    tuck["tuck"] = _parameters(value["tuck"], f"{where}.tuck", TUCK, TUCK_OPTIONS)
+    return tuck
+
+
 def _fold(value, where):
+    if isinstance(value, dict) and "tuck" in value:
+        return _tuck(value, where)
     kinds = [kind for kind in SEQUENCES if isinstance(value, dict) and kind in value]
     _keys(value, where, required=FOLD_KEYS, optional=FOLD_OPTIONS + tuple(kinds[:1]))
     fold = _parameters(value, where, FOLD, FOLD_KEYS + FOLD_OPTIONS)

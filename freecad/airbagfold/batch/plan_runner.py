@@ -44,9 +44,11 @@ def _first_error(doc):
 
 
 def _fold_step(base, i, fold):
-    """The plan's fold entry i after `base`: a Fold, or a Roll or Zigzag when the entry
-    has a "roll" or "zigzag" object."""
-    keys = {k: v for k, v in fold.items() if k not in ("roll", "zigzag")}
+    """The plan's fold entry i after `base`: a Fold, or a Roll, Zigzag or Tuck when the
+    entry has a "roll", "zigzag" or "tuck" object."""
+    keys = {k: v for k, v in fold.items() if k not in ("roll", "zigzag", "tuck")}
+    if "tuck" in fold:
+        return api.add_tuck(base, name=f"Tuck{i + 1:03d}", **keys, **fold["tuck"])
     if "roll" in fold:
         return api.add_roll(base, name=f"Roll{i + 1:03d}", **keys, **fold["roll"])
     if "zigzag" in fold:

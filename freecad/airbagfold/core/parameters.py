@@ -1,5 +1,5 @@
 """The parameters a user sets, feature by feature (outline, bag, mesh, fold, roll, zigzag,
-coarsen, check),
+tuck, coarsen, check),
 and those of an export and of the inflated-volume measure: each with its name, default,
 unit, rule and a one-line description, in one place.
 
@@ -20,6 +20,7 @@ from .fold_sequence import DEFAULT_COUNT, DEFAULT_MARGIN, DEFAULT_TURNS, MAX_TUR
 from .inflation import InflationSpec
 from .limits import DEFAULT_ELEMENT_LIMIT, ELEMENTS_PER_SQUARE
 from .quality import FABRIC_E, FABRIC_NU, FABRIC_RHO
+from .tuck import DEFAULT_RAMP, DEFAULT_TUCK_RESOLUTION, DEFAULT_TUCK_WIDTH
 
 
 def _is_number(value):
@@ -233,6 +234,25 @@ ZIGZAG = _group(
               "Folds of the zigzag; their senses alternate from Sense", "Count"),
     FIRST_WIDTH)
 
+# a tuck shares the fold's line, side and clearance; its width, bend resolution and the
+# depth and ramp of the parting are its own
+TUCK = _group(
+    FOLD["point"], FOLD["direction"],
+    Parameter("width", DEFAULT_TUCK_WIDTH, "mm", POSITIVE,
+              "Distance each bend of the tuck keeps between its two layers: the tucked "
+              "flats lie this far inside the parted stationary layers", "Width"),
+    FOLD["side"],
+    Parameter("depth", 0.0, "mm", NON_NEGATIVE,
+              "How far beyond the line the fabric goes in (mm): the stationary layers part "
+              "this deep; 0: as deep as the part beyond the line reaches", "Depth"),
+    Parameter("ramp", DEFAULT_RAMP, "mm", POSITIVE,
+              "Length over which the parted layers come together again, beyond the depth "
+              "and toward the ends of the line (mm)", "Ramp"),
+    Parameter("bend_resolution", DEFAULT_TUCK_RESOLUTION, "", ROWS_PER_HALF_TURN,
+              "Element rows across a half turn of each bend (1: a wall the width high, "
+              "like the rim strip)", "BendResolution"),
+    FOLD["clearance"])
+
 COARSEN = _group(
     Parameter("target_size", 0.0, "mm", NON_NEGATIVE,
               "Target element size (mm); 0 takes the BagMesh's element size", "TargetSize"),
@@ -293,5 +313,5 @@ INFLATION = _group(
               "Pressure the bag is inflated by, against tension-only edge springs"))
 
 GROUPS = {"outline": OUTLINE, "bag": BAG, "import": IMPORT, "mesh": MESH, "fold": FOLD,
-          "roll": ROLL, "zigzag": ZIGZAG, "coarsen": COARSEN, "check": CHECK,
+          "roll": ROLL, "zigzag": ZIGZAG, "tuck": TUCK, "coarsen": COARSEN, "check": CHECK,
           "export": EXPORT, "inflation": INFLATION}

@@ -79,5 +79,7 @@ def place(stack, positions, chord_factor, rows):
     out = (frame.point + v[:, None] * frame.direction
            + (frame.sign * new_t)[:, None] * frame.normal)
     out[:, 2] = new_z
+    kept = (new_t == t) & (new_z == z)              # exactly where it was, not recomputed
+    out[kept] = positions[kept]
     phase = np.where(moving, np.where(f < 0.5, phase_b, phase_t), 0.0)
     return Placement(out, phase, moving)
