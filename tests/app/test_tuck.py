@@ -1,0 +1,146 @@
+"""The Tuck feature in real FreeCAD: a tuck of a Gmsh disc judged on the written deck by
+the independent readers; editing, errors, bad arguments, persistence, plans."""
+import json
+
+import numpy as np
+import pytest
+
+from freecad.airbagfold import api
+from freecad.airbagfold.batch.plan import PlanError, parse_plan
+from freecad.airbagfold.batch.plan_runner import run_plan
+from freecad.airbagfold.core.errors import AirbagFoldError
+from independent import edge_check, polygon_area, polygon_of, read_deck, signed_volume
+from independent_fidelity import deck_fidelity
+from independent_intersect import count_self_intersections, min_clearance
+
+from persistence import assert_reopens_identical
+
+GAP = 0.4
+
+
+def judged(obj, path):
+    """The deck of `obj` written to `path`, read back and judged independently: closed,
+    outward, no self-intersection, clearance kept; its area change and strain figures."""
+    api.export_lsdyna(obj, path)
+    deck = read_deck(path)
+    nodes, shells, _, reference = deck
+    polys = [polygon_of(conn) for _, conn in shells.values()]
+    assert edge_check(polys) == (0, 0)
+    assert signed_volume(nodes, polys) > 0
+    assert count_self_intersections(nodes, polys) == 0
+    assert min_clearance(nodes, reference, polys, 30.0) >= 0.5 * GAP
+    area = sum(polygon_area([nodes[n] for n in p]) for p in polys)
+    ref = sum(polygon_area([reference[n] for n in p]) for p in polys)
+    return area / ref - 1, deck_fidelity(deck)
+
+
+@pytest.fixture(scope="module")
+def tucked(freecad, tmp_path_factory):
+    """A 300 mm Gmsh disc at 10 mm, its part beyond x = 90 tucked in; judged on its deck."""
+    doc = freecad.newDocument("T_tuck")
+    out = tmp_path_factory.mktemp("tuck")
+    mesh = api.add_bag_mesh(api.add_bag(api.disc_outline(300, doc=doc), gap=GAP), size=10)
+    tuck = api.add_tuck(mesh, point=(90, 0), direction=(0, 1))
+    doc.recompute()
+    assert api.error_of(tuck) is None, api.error_of(tuck)
+    yield (tuck, mesh, *judged(tuck, str(out / "tuck.k")))
+    freecad.closeDocument(doc.Name)
+
+
+def test_the_tuck_is_sound_on_the_deck(tucked):
+    tuck, mesh, change, fidelity = tucked
+    assert abs(change) < 5e-4                             # issue 17: within 0.05 %
+    x = api.layered_mesh(tuck).positions
+    assert x[:, 0].max() <= 90.0 + 0.2 + 1e-6             # nothing beyond the line
+    assert x[:, 2].max() == pytest.approx(GAP + 2 * 0.4)  # the top lifted by two widths
+    assert tuck.LayerCount >= 4
+
+
+def test_the_tuck_meets_the_fidelity_targets_on_the_deck(tucked):
+    """Issue 17's targets, measured by tests/independent_fidelity.py."""
+    fidelity = tucked[3]
+    assert fidelity["stretch_max"] <= 10.0
+    assert fidelity["rim_stretch_max"] <= 10.0
+    assert fidelity["abs_p99"] <= 5.0
+    assert fidelity["share_over_5"] <= 1.0
+    assert fidelity["share_over_1"] <= 15.0
+
+
+def test_editing_the_width_retucks_it_and_what_follows(doc):
+    mesh = api.add_bag_mesh(api.add_bag(api.disc_outline(300, doc=doc)), size=15)
+    tuck = api.add_tuck(mesh, point=(90, 0), direction=(0, 1))
+    after = api.add_fold(tuck, point=(0, 0), direction=(1, 0), side="left",
+                         sense="anticlockwise")
+    doc.recompute()
+    assert api.error_of(after) is None, api.error_of(after)
+    before = api.layered_mesh(after).positions.copy()
+    tuck.Width = 0.6
+    doc.recompute()
+    assert api.layered_mesh(tuck).positions[:, 2].max() == pytest.approx(GAP + 1.2)
+    again = api.layered_mesh(after).positions
+    assert again.shape != before.shape or not np.allclose(again, before)
+    assert api.report(after)["closed"]
+
+
+def test_a_failing_tuck_names_the_reason_and_keeps_upstream(doc):
+    mesh = api.add_bag_mesh(api.add_bag(api.disc_outline(300, doc=doc)), size=15)
+    tuck = api.add_tuck(mesh, point=(90, 0), direction=(0, 1), depth=30)
+    doc.recompute()
+    assert "Invalid" in tuck.State
+    assert "deeper than the tuck depth 30 mm" in tuck.getStatusString()
+    assert "Invalid" not in mesh.State
+    with pytest.raises(AirbagFoldError, match="deeper than the tuck depth"):
+        api.report(tuck)
+
+
+def test_bad_arguments_are_refused_by_name(doc):
+    mesh = api.add_bag_mesh(api.add_bag(api.disc_outline(300, doc=doc)), size=15)
+    count = len(doc.Objects)
+    with pytest.raises(AirbagFoldError, match="ramp must be greater than 0 mm, got 0"):
+        api.add_tuck(mesh, (90, 0), (0, 1), ramp=0)
+    with pytest.raises(AirbagFoldError, match="side must be one of left, right, got 'up'"):
+        api.add_tuck(mesh, (90, 0), (0, 1), side="up")
+    with pytest.raises(AirbagFoldError, match="add_tuck needs a fold line"):
+        api.add_tuck(mesh)
+    assert len(doc.Objects) == count
+
+
+def test_a_tuck_reopens_identical(doc, tmp_path, freecad):
+    mesh = api.add_bag_mesh(api.add_bag(api.disc_outline(300, doc=doc)), size=15)
+    tuck = api.add_tuck(mesh, point=(90, 0), direction=(0, 1))
+    doc.recompute()
+    assert_reopens_identical(freecad, doc, tuck, str(tmp_path / "tuck.FCStd"))
+
+
+PLAN = {"name": "tucked", "bag": {"outline": {"disc": {"diameter": 300}}},
+        "mesh": {"size": 15},
+        "folds": [{"point": [90, 0], "direction": [0, 1], "side": "right",
+                   "tuck": {"width": 0.4, "ramp": 20}},
+                  {"point": [-90, 0], "direction": [0, 1], "side": "left", "tuck": {}}],
+        "coarsen": False}
+
+
+def test_a_plan_with_tucks(tmp_path, freecad):
+    path = tmp_path / "tucked.json"
+    path.write_text(json.dumps(PLAN))
+    report = run_plan(str(path), str(tmp_path), pictures=False)
+    assert [s["label"] for s in report["steps"]][1:] == ["Tuck001", "Tuck002"]
+    nodes, shells, _, reference = read_deck(str(tmp_path / "tucked.k"))
+    polys = [polygon_of(conn) for _, conn in shells.values()]
+    assert edge_check(polys) == (0, 0)
+    assert count_self_intersections(nodes, polys) == 0
+    xs = [p[0] for p in nodes.values()]
+    assert max(xs) <= 90.2 + 1e-6 and min(xs) >= -90.2 - 1e-6
+
+
+@pytest.mark.parametrize("entry, message", [
+    ({"sense": "clockwise"}, "plan.folds[0]: unknown key 'sense'"),
+    ({"tuck": {"pitch": 3}}, "plan.folds[0].tuck: unknown key 'pitch'"),
+    ({"tuck": {"depth": -1}}, "plan.folds[0].tuck.depth: must be 0 mm or more, got -1"),
+    ({"tuck": []}, "plan.folds[0].tuck: expected an object")])
+def test_plan_tuck_keys_are_checked_by_name(entry, message):
+    fold = {"point": [90, 0], "direction": [0, 1], "side": "right", "tuck": {}}
+    fold.update(entry)
+    with pytest.raises(PlanError, match=message.replace("[", r"\[").replace("]", r"\]")
+                       .replace("(", r"\(").replace(")", r"\)")):
+        parse_plan({**PLAN, "folds": [fold]})
