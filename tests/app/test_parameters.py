@@ -7,13 +7,15 @@ import pytest
 from freecad.airbagfold import api
 from freecad.airbagfold.batch.plan import PlanError, parse_plan
 from freecad.airbagfold.core.errors import AirbagFoldError
-from freecad.airbagfold.core.parameters import BAG, CHECK, COARSEN, FOLD, MESH, ROLL, ZIGZAG
+from freecad.airbagfold.core.parameters import (BAG, CHECK, COARSEN, FOLD, MESH, ROLL, TUCK,
+                                               ZIGZAG)
 from freecad.airbagfold.features.bag import Bag
 from freecad.airbagfold.features.bag_mesh import BagMesh
 from freecad.airbagfold.features.check import Check
 from freecad.airbagfold.features.coarsen import Coarsen
 from freecad.airbagfold.features.fold import Fold
 from freecad.airbagfold.features.fold_sequence import Roll, Zigzag
+from freecad.airbagfold.features.tuck import Tuck
 
 FOLD_KEYS = {"point": [0, 0], "direction": [0, 1], "width": 4, "side": "right",
              "sense": "clockwise"}
@@ -23,10 +25,14 @@ PLAN = {"name": "p", "bag": {"outline": {"disc": {"diameter": 200}}}, "mesh": {"
 PLAN_PLACES = {"bag": (("bag",), "plan.bag"), "mesh": (("mesh",), "plan.mesh"),
                "fold": (("folds", 0), "plan.folds[0]"), "coarsen": (("coarsen",), "plan.coarsen"),
                "roll": (("folds", 0, "roll"), "plan.folds[0].roll"),
-               "zigzag": (("folds", 0, "zigzag"), "plan.folds[0].zigzag")}
+               "zigzag": (("folds", 0, "zigzag"), "plan.folds[0].zigzag"),
+               "tuck": (("folds", 0, "tuck"), "plan.folds[0].tuck")}
 # a roll's and a zigzag's own parameters (the first fold's are the Fold's, tested above)
 ROLL_OWN = {name: ROLL[name] for name in ("turns", "length", "first_width", "margin")}
 ZIGZAG_OWN = {name: ZIGZAG[name] for name in ("pitch", "count", "first_width")}
+# a tuck's own (its line, side and clearance are the Fold's); a plan's tuck entry
+TUCK_OWN = {name: TUCK[name] for name in ("width", "depth", "ramp", "bend_resolution")}
+TUCK_KEYS = {"point": [0, 0], "direction": [0, 1], "side": "right"}
 CANDIDATES = (0, -1, 1.5, 65, True, "4", "up", None, [1], [0, 0])
 
 
@@ -43,7 +49,8 @@ def api_refusal(chain, group, name, value):
              "fold": lambda: api.add_fold(mesh, **{**FOLD_KEYS, name: value}),
              "coarsen": lambda: api.add_coarsen(mesh, **{name: value}),
              "roll": lambda: api.add_roll(mesh, **{**FOLD_KEYS, name: value}),
-             "zigzag": lambda: api.add_zigzag(mesh, **{**FOLD_KEYS, name: value})}
+             "zigzag": lambda: api.add_zigzag(mesh, **{**FOLD_KEYS, name: value}),
+             "tuck": lambda: api.add_tuck(mesh, **{**TUCK_KEYS, name: value})}
     with pytest.raises(AirbagFoldError) as refused:
         calls[group]()
     return str(refused.value)
@@ -53,6 +60,8 @@ def plan_refusal(group, name, value):
     plan = json.loads(json.dumps(PLAN))
     if group in ("roll", "zigzag"):
         plan["folds"][0][group] = {"pitch": 60} if group == "zigzag" else {}
+    if group == "tuck":
+        plan["folds"][0] = {**TUCK_KEYS, "tuck": {}}
     node = plan
     for key in PLAN_PLACES[group][0]:
         node = node[key]
@@ -64,7 +73,7 @@ def plan_refusal(group, name, value):
 
 @pytest.mark.parametrize("group, parameters", [("bag", BAG), ("mesh", MESH), ("fold", FOLD),
                                                ("coarsen", COARSEN), ("roll", ROLL_OWN),
-                                               ("zigzag", ZIGZAG_OWN)])
+                                               ("zigzag", ZIGZAG_OWN), ("tuck", TUCK_OWN)])
 def test_the_api_and_a_plan_refuse_the_same_values_by_the_same_rule(doc, chain, group,
                                                                     parameters):
     place = PLAN_PLACES[group][1]
@@ -99,7 +108,8 @@ def test_every_default_is_what_the_feature_gets_when_not_given(doc, chain):
     made = {"bag": (bag, BAG), "mesh": (api.add_bag_mesh(bag), MESH), "fold": (fold, FOLD),
             "coarsen": (api.add_coarsen(fold), COARSEN), "check": (api.add_check(fold), CHECK),
             "roll": (api.add_roll(mesh, (0, 0), (0, 1)), ROLL),
-            "zigzag": (api.add_zigzag(mesh, (0, 0), (0, 1)), ZIGZAG)}
+            "zigzag": (api.add_zigzag(mesh, (0, 0), (0, 1)), ZIGZAG),
+            "tuck": (api.add_tuck(mesh, (0, 0), (0, 1)), TUCK)}
     # the proxies' own property defaults too (an object made without the API)
     bare = {"bag": (doc.addObject("Part::FeaturePython", "BareBag"), Bag, BAG),
             "mesh": (doc.addObject("Fem::FemMeshObjectPython", "BareMesh"), BagMesh, MESH),
@@ -109,7 +119,8 @@ def test_every_default_is_what_the_feature_gets_when_not_given(doc, chain):
             "check": (doc.addObject("App::FeaturePython", "BareCheck"), Check, CHECK),
             "roll": (doc.addObject("Fem::FemMeshObjectPython", "BareRoll"), Roll, ROLL),
             "zigzag": (doc.addObject("Fem::FemMeshObjectPython", "BareZigzag"), Zigzag,
-                       ZIGZAG)}
+                       ZIGZAG),
+            "tuck": (doc.addObject("Fem::FemMeshObjectPython", "BareTuck"), Tuck, TUCK)}
     for group, (obj, parameters) in made.items():
         for name, (default, value) in given_defaults(obj, parameters).items():
             assert value == default, (group, name)

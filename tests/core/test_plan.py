@@ -138,7 +138,9 @@ def test_a_fold_entry_makes_a_roll_or_a_zigzag():
     (dict(FIRST, zigzag={"pitch": -1}),
      r"plan.folds\[0\].zigzag.pitch: must be greater than 0 mm, got -1"),
     (dict(FIRST, roll={}, zigzag={"pitch": 60}), r"plan.folds\[0\]: unknown key 'zigzag'"),
-    (dict(FIRST, tuck={}), r"plan.folds\[0\]: unknown key 'tuck'"),
+    # a tuck entry gives its line and side, its own keys in "tuck" (no sense, no width)
+    (dict(FIRST, tuck={}), r"plan.folds\[0\]: unknown key 'sense' \(allowed: clearance, "
+                           r"direction, point, side, tuck\)"),
 ])
 def test_bad_roll_and_zigzag_keys_are_named(entry, message):
     with pytest.raises(PlanError, match=message):
