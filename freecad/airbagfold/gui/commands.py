@@ -1,5 +1,5 @@
 """The workbench's commands that build the document tree: Bag, BagMesh, Fold, Roll, Zigzag,
-Expand, Coarsen and Check. Each runs its work as console-API lines
+Tuck, Expand, Coarsen and Check. Each runs its work as console-API lines
 (command_base.Command.run)."""
 import FreeCADGui
 
@@ -140,6 +140,22 @@ class ZigzagMesh(FoldMesh):
                 f"count=3")
 
 
+class TuckMesh(FoldMesh):
+    """A Tuck after the selected mesh, then its task panel: the part beyond a line a tenth
+    of the mesh's length inside its +X edge pushed in, or beyond the selected line."""
+
+    ICON = "AirbagFold_Tuck"
+    MENU_TEXT = "Tuck"
+    TOOLTIP = ("Tuck the selected BagMesh, Fold or Coarsen: push the part beyond the line\n"
+               "in between the layers (a reverse fold). Select a sketch line, straight\n"
+               "edge or datum line too for the line.")
+    ADD, VARIABLE = "add_tuck", "tuck"
+
+    def line_arguments(self, base):
+        x, y, _ = _near_edge(base)
+        return f"point=({x:g}, {y:g}), direction=(0, 1), side='right'"
+
+
 class ExpandSequence(Command):
     """Replace the selected Roll or Zigzag by its simple Folds (one undo step)."""
 
@@ -224,9 +240,10 @@ FreeCADGui.addCommand("AirbagFold_MeshBag", MeshBag())
 FreeCADGui.addCommand("AirbagFold_Fold", FoldMesh())
 FreeCADGui.addCommand("AirbagFold_Roll", RollMesh())
 FreeCADGui.addCommand("AirbagFold_Zigzag", ZigzagMesh())
+FreeCADGui.addCommand("AirbagFold_Tuck", TuckMesh())
 FreeCADGui.addCommand("AirbagFold_Expand", ExpandSequence())
 FreeCADGui.addCommand("AirbagFold_Coarsen", CoarsenMesh())
 FreeCADGui.addCommand("AirbagFold_Check", CheckMesh())
 COMMANDS = ["AirbagFold_BagFromSketch", "AirbagFold_MeshBag", "AirbagFold_Fold",
-            "AirbagFold_Roll", "AirbagFold_Zigzag", "AirbagFold_Expand",
+            "AirbagFold_Roll", "AirbagFold_Zigzag", "AirbagFold_Tuck", "AirbagFold_Expand",
             "AirbagFold_Coarsen", "AirbagFold_Check"]

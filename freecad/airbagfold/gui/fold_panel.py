@@ -129,7 +129,8 @@ class FoldTaskPanel:
         self.side.setToolTip(obj.getDocumentationOfProperty("Side"))
         self.sense = QtGui.QComboBox()
         self.sense.addItems(list(SENSES))
-        self.sense.setToolTip(obj.getDocumentationOfProperty("Sense"))
+        self.sense.setToolTip(obj.getDocumentationOfProperty("Sense")
+                              if "Sense" in obj.PropertiesList else "")
         self.bend_resolution = QtGui.QSpinBox()
         self.bend_resolution.setRange(FOLD["bend_resolution"].rule.low,
                                       FOLD["bend_resolution"].rule.high)
@@ -146,6 +147,9 @@ class FoldTaskPanel:
                               if "Relax" in obj.PropertiesList else "")
         self.relax.setVisible("Relax" in obj.PropertiesList)
         fold_layout.addRow(self.relax)
+        # a Tuck has no sense (each group turns its own way)
+        for widget in (self.sense, fold_layout.labelForField(self.sense)):
+            widget.setVisible("Sense" in obj.PropertiesList)
         layout.addWidget(fold_box)
 
         self.live = QtGui.QCheckBox("Live preview")
@@ -183,7 +187,8 @@ class FoldTaskPanel:
         self.angle.setProperty("rawValue", _angle_of(obj.Direction))
         self.width.setProperty("rawValue", float(obj.Width.Value))
         self.side.setCurrentIndex(list(SIDES).index(obj.Side))
-        self.sense.setCurrentIndex(list(SENSES).index(obj.Sense))
+        if "Sense" in obj.PropertiesList:
+            self.sense.setCurrentIndex(list(SENSES).index(obj.Sense))
         self.bend_resolution.setValue(int(obj.BendResolution))
         self.clearance.setProperty("rawValue", float(obj.Clearance.Value))
         self.relax.setChecked(bool(getattr(obj, "Relax", True)))

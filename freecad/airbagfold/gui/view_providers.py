@@ -17,6 +17,7 @@ from .check_panel import CheckTaskPanel
 from .display import hide, is_restoring, refresh_icon
 from .fold_panel import FoldTaskPanel
 from .sequence_panel import SequenceTaskPanel
+from .tuck_panel import TuckTaskPanel
 
 # FEM's mesh display modes, most readable first: element edges, no node dots (which
 # clutter a fine mesh); names may differ between FreeCAD releases.
@@ -175,6 +176,14 @@ class ViewProviderZigzag(ViewProviderRoll):
     PANEL_TYPE = "AirbagFold::Zigzag"
 
 
+class ViewProviderTuck(ViewProviderFold):
+    """Tuck result: as a Fold's; its task panel has the tuck's Depth and Ramp."""
+
+    ICON = "AirbagFold_Tuck"
+    PANEL_TYPE = "AirbagFold::Tuck"
+    PANEL = TuckTaskPanel
+
+
 class ViewProviderCoarsen(ViewProviderFold):
     """Coarsen result: drawn by FEM's mesh view provider; showing it hides its Base."""
 
@@ -269,6 +278,7 @@ VIEW_PROVIDERS = {"AirbagFold::Bag": ViewProviderBag,
                   "AirbagFold::Fold": ViewProviderFold,
                   "AirbagFold::Roll": ViewProviderRoll,
                   "AirbagFold::Zigzag": ViewProviderZigzag,
+                  "AirbagFold::Tuck": ViewProviderTuck,
                   "AirbagFold::Coarsen": ViewProviderCoarsen,
                   "AirbagFold::Check": ViewProviderCheck}
 
