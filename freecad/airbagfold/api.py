@@ -269,7 +269,8 @@ def add_zigzag(base, point=None, direction=None, pitch=ZIGZAG["pitch"].default,
 def add_tuck(base, point=None, direction=None, width=TUCK["width"].default,
              side=TUCK["side"].default, depth=TUCK["depth"].default,
              ramp=TUCK["ramp"].default, bend_resolution=TUCK["bend_resolution"].default,
-             clearance=TUCK["clearance"].default, name="Tuck", line=None):
+             clearance=TUCK["clearance"].default, inner=TUCK["inner"].default, name="Tuck",
+             line=None):
     """Tuck feature after `base` (a BagMesh, a Fold, a Tuck, ...): the part beyond the line
     (`side` of it) pushed in between the stationary layers, its top layers turning down
     and its bottom layers up (docs/api.md, "Tucks").
@@ -279,10 +280,11 @@ def add_tuck(base, point=None, direction=None, width=TUCK["width"].default,
     (mm; 0: as deep as the part beyond the line reaches, no less); ramp: length over which
     the parted layers come together beyond the depth and toward the ends of the line
     (mm); bend_resolution: element rows per half turn (1 to 64); clearance: as for
-    add_fold.
+    add_fold; inner: tuck only the layers inside the outer two, the flap of an earlier
+    tuck (a tuck into a tuck, HyperCrash's DBL_TUCK), the outer layers staying.
     """
     values = checked(TUCK, width=width, side=side, depth=depth, ramp=ramp,
-                     bend_resolution=bend_resolution, clearance=clearance)
+                     bend_resolution=bend_resolution, clearance=clearance, inner=inner)
     return _fold_feature(base, Tuck, name, TUCK, values, point, direction, line, "add_tuck")
 
 

@@ -31,7 +31,8 @@ PLAN_PLACES = {"bag": (("bag",), "plan.bag"), "mesh": (("mesh",), "plan.mesh"),
 ROLL_OWN = {name: ROLL[name] for name in ("turns", "length", "first_width", "margin")}
 ZIGZAG_OWN = {name: ZIGZAG[name] for name in ("pitch", "count", "first_width")}
 # a tuck's own (its line, side and clearance are the Fold's); a plan's tuck entry
-TUCK_OWN = {name: TUCK[name] for name in ("width", "depth", "ramp", "bend_resolution")}
+TUCK_OWN = {name: TUCK[name] for name in ("width", "depth", "ramp", "bend_resolution",
+                                          "inner")}
 TUCK_KEYS = {"point": [0, 0], "direction": [0, 1], "side": "right"}
 CANDIDATES = (0, -1, 1.5, 65, True, "4", "up", None, [1], [0, 0])
 

@@ -66,6 +66,30 @@ def test_the_tuck_meets_the_fidelity_targets_on_the_deck(tucked):
     assert fidelity["share_over_1"] <= 15.0
 
 
+@pytest.fixture(scope="module")
+def double(freecad, tmp_path_factory, tucked):
+    """A tuck into the first tuck's flap (DBL_TUCK): its tip pushed back in from x = 50,
+    its two layers only; judged on its deck."""
+    tuck = tucked[0]
+    into = api.add_tuck(tuck, point=(50, 0), direction=(0, 1), side="left", inner=True)
+    tuck.Document.recompute()
+    assert api.error_of(into) is None, api.error_of(into)
+    out = tmp_path_factory.mktemp("double_tuck")
+    yield (into, *judged(into, str(out / "double_tuck.k")))
+
+
+def test_a_tuck_into_a_tuck_is_sound_and_faithful_on_the_deck(double):
+    into, change, fidelity = double
+    assert abs(change) < 5e-4
+    assert fidelity["stretch_max"] <= 10.0
+    assert fidelity["rim_stretch_max"] <= 10.0
+    assert fidelity["abs_p99"] <= 5.0
+    assert fidelity["share_over_5"] <= 1.0
+    x = api.layered_mesh(into).positions
+    assert x[:, 2].max() == pytest.approx(GAP + 4 * 0.4)   # the outer top lifted twice
+    assert x[:, 0].max() <= 90.0 + 0.2 + 1e-6
+
+
 def test_editing_the_width_retucks_it_and_what_follows(doc):
     mesh = api.add_bag_mesh(api.add_bag(api.disc_outline(300, doc=doc)), size=15)
     tuck = api.add_tuck(mesh, point=(90, 0), direction=(0, 1))
@@ -116,7 +140,9 @@ PLAN = {"name": "tucked", "bag": {"outline": {"disc": {"diameter": 300}}},
         "mesh": {"size": 15},
         "folds": [{"point": [90, 0], "direction": [0, 1], "side": "right",
                    "tuck": {"width": 0.4, "ramp": 20}},
-                  {"point": [-90, 0], "direction": [0, 1], "side": "left", "tuck": {}}],
+                  {"point": [-90, 0], "direction": [0, 1], "side": "left", "tuck": {}},
+                  {"point": [50, 0], "direction": [0, 1], "side": "left",
+                   "tuck": {"inner": True}}],
         "coarsen": False}
 
 
@@ -124,7 +150,7 @@ def test_a_plan_with_tucks(tmp_path, freecad):
     path = tmp_path / "tucked.json"
     path.write_text(json.dumps(PLAN))
     report = run_plan(str(path), str(tmp_path), pictures=False)
-    assert [s["label"] for s in report["steps"]][1:] == ["Tuck001", "Tuck002"]
+    assert [s["label"] for s in report["steps"]][1:] == ["Tuck001", "Tuck002", "Tuck003"]
     nodes, shells, _, reference = read_deck(str(tmp_path / "tucked.k"))
     polys = [polygon_of(conn) for _, conn in shells.values()]
     assert edge_check(polys) == (0, 0)
@@ -137,6 +163,7 @@ def test_a_plan_with_tucks(tmp_path, freecad):
     ({"sense": "clockwise"}, "plan.folds[0]: unknown key 'sense'"),
     ({"tuck": {"pitch": 3}}, "plan.folds[0].tuck: unknown key 'pitch'"),
     ({"tuck": {"depth": -1}}, "plan.folds[0].tuck.depth: must be 0 mm or more, got -1"),
+    ({"tuck": {"inner": 1}}, "plan.folds[0].tuck.inner: must be true or false, got 1"),
     ({"tuck": []}, "plan.folds[0].tuck: expected an object")])
 def test_plan_tuck_keys_are_checked_by_name(entry, message):
     fold = {"point": [90, 0], "direction": [0, 1], "side": "right", "tuck": {}}

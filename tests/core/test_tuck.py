@@ -102,14 +102,34 @@ def test_tucks_on_both_sides(disc, tucked):
     assert out.positions[:, 0].min() >= -90.0 - 0.2 - 1e-9
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "a tuck into a tuck (DBL_TUCK) on the disc is refused: the first flap's rim, which joins "
-    "the two groups the second tuck parts, crosses the second line and lies where the "
-    "stationary layers must part (second line at x = 80 after the first at x = 90: the "
-    "parting reaches 43 mm beyond the line, the first flap's rim at (64.7, 95.5) mm)"))
-def test_a_tuck_into_a_tuck(disc, tucked):
-    out = tuck(tucked, TuckSpec((80.0, 0.0), Y))
+@pytest.mark.parametrize("x", [50.0, 40.0])
+def test_a_tuck_into_a_tuck(disc, tucked, x):
+    """DBL_TUCK: the first tuck's flap (x = 30 to 90) tucked again into itself from its tip,
+    its two layers only (inner): the outer layers stay, the top one lifted over the new
+    bends, and the fold's guarantees and the fidelity targets hold."""
+    out = tuck(tucked, TuckSpec((x, 0.0), Y, side="left", inner=True))
     assert_sound(out, disc)
+    figures = fidelity_figures(out)
+    assert figures["stretch_max_percent"] <= 10.0
+    assert figures["by_kind"]["rim"]["stretch_max_percent"] <= 10.0
+    assert figures["fabric_area_share_percent"]["over_5_percent"] <= 1.0
+    before, after = tucked.positions, out.positions[:tucked.n_nodes]
+    # the outer bottom layer stays; the outer top rises over the new bends by 2 widths
+    outer_bottom = before[:, 2] == 0.0
+    assert np.array_equal(after[outer_bottom], before[outer_bottom])
+    assert out.positions[:, 2].max() == pytest.approx(1.2 + 0.8)
+    # the flap's tip now lies between the flap's layers, beyond the new line
+    tip = (tucked.reference[:, 0] > 148.0) & (np.abs(tucked.reference[:, 1]) < 20)
+    assert (after[tip, 0] > x).all() and (after[tip, 2] > 0.4).all() \
+        and (after[tip, 2] < 1.6).all()
+
+
+def test_a_plain_tuck_through_the_first_flap_is_refused_with_the_way_out(tucked):
+    """Without inner, the second tuck moves everything beyond its line and parts the stack
+    between the flap's layers, where the flap's rim joins them."""
+    with pytest.raises(AirbagFoldError, match=r"the stationary side is too short .* tuck "
+                                              r"only its inner layers \(inner\)"):
+        tuck(tucked, TuckSpec((80.0, 0.0), Y))
 
 
 @pytest.mark.parametrize("spec, message", [
@@ -121,7 +141,9 @@ def test_a_tuck_into_a_tuck(disc, tucked):
     (TuckSpec((90.0, 0.0), Y, width=0.1), "tuck width 0.1 mm is below the clearance"),
     (TuckSpec((90.0, 0.0), Y, side="up"), "tuck side must be 'left' or 'right'"),
     (TuckSpec((90.0, 0.0), Y, ramp=0.0), "tuck ramp must be greater than 0 mm"),
-    (TuckSpec((90.0, 0.0), (0.0, 0.0)), "tuck direction must be a non-zero")])
+    (TuckSpec((90.0, 0.0), (0.0, 0.0)), "tuck direction must be a non-zero"),
+    (TuckSpec((90.0, 0.0), Y, inner=True), "crosses no layers inside the outer two"),
+    (TuckSpec((90.0, 0.0), Y, inner=1), "inner must be true or false")])
 def test_refusals_name_the_reason(disc, spec, message):
     with pytest.raises(AirbagFoldError, match=message.replace("(", r"\(").replace(")", r"\)")):
         tuck(disc, spec)

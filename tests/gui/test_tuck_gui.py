@@ -22,7 +22,7 @@ def test_no_python_errors_in_log(session):
 
 
 def test_all_checks_passed(session):
-    assert_all_checks_passed(session, 17)
+    assert_all_checks_passed(session, 19)
 
 
 def test_pictures_written(session):

@@ -53,6 +53,7 @@ def run():
     check("tuck_point", abs(tuck.Point.x - 120.0) < 1e-6, tuck.Point.x)
     check("tuck_panel_box", set(panel.tuck_widgets) == {"Depth", "Ramp"})
     check("tuck_no_sense", panel.sense.isHidden())
+    check("tuck_inner_box", not panel.inner.isChecked() and not panel.inner.isHidden())
     check("tuck_preview", panel.preview is not None
           and panel.preview.lines.numVertices.getNum() >= 2)
     check("tuck_status", "layers" in panel.status.text(), panel.status.text())

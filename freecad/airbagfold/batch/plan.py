@@ -146,7 +146,7 @@ SEQUENCES = {"roll": (ROLL, (), ("turns", "length", "first_width", "margin")),
 # a fold entry with a "tuck" object is a tuck: the entry gives its line and side (and the
 # clearance), the object the tuck's own parameters (every one optional)
 TUCK_KEYS = ("point", "direction", "side")
-TUCK_OPTIONS = ("width", "depth", "ramp", "bend_resolution")
+TUCK_OPTIONS = ("width", "depth", "ramp", "bend_resolution", "inner")
 
 
 def _tuck(value, where):

@@ -234,8 +234,8 @@ ZIGZAG = _group(
               "Folds of the zigzag; their senses alternate from Sense", "Count"),
     FIRST_WIDTH)
 
-# a tuck shares the fold's line, side and clearance; its width, bend resolution and the
-# depth and ramp of the parting are its own
+# a tuck shares the fold's line, side and clearance; its width, bend resolution, the depth
+# and ramp of the parting and whether it tucks only the inner layers are its own
 TUCK = _group(
     FOLD["point"], FOLD["direction"],
     Parameter("width", DEFAULT_TUCK_WIDTH, "mm", POSITIVE,
@@ -251,7 +251,10 @@ TUCK = _group(
     Parameter("bend_resolution", DEFAULT_TUCK_RESOLUTION, "", ROWS_PER_HALF_TURN,
               "Element rows across a half turn of each bend (1: a wall the width high, "
               "like the rim strip)", "BendResolution"),
-    FOLD["clearance"])
+    FOLD["clearance"],
+    Parameter("inner", False, "", Switch(),
+              "Tuck only the layers inside the outer two, the flap of an earlier tuck (a "
+              "tuck into a tuck): the outer layers stay, lifted over the bends", "Inner"))
 
 COARSEN = _group(
     Parameter("target_size", 0.0, "mm", NON_NEGATIVE,

@@ -22,7 +22,7 @@ from .fold import Fold
 PROPERTY_TYPES = {"width": "App::PropertyLength", "side": "App::PropertyEnumeration",
                   "depth": "App::PropertyLength", "ramp": "App::PropertyLength",
                   "bend_resolution": "App::PropertyIntegerConstraint",
-                  "clearance": "App::PropertyLength"}
+                  "clearance": "App::PropertyLength", "inner": "App::PropertyBool"}
 
 
 class Tuck(Fold):

@@ -1,6 +1,6 @@
 """The task panel of a Tuck: the Fold's panel (the line, picked, followed or typed; the
 width, side, bend resolution and clearance; the live preview) without the sense, with a
-box of the tuck's own Depth and Ramp.  Changes reach the Tuck as console lines in one
+box of the tuck's own Depth, Ramp and Inner.  Changes reach the Tuck as console lines in one
 transaction, as the Fold's (fold_panel.py)."""
 from PySide import QtCore, QtGui
 
@@ -32,6 +32,10 @@ class TuckTaskPanel(FoldTaskPanel):
                                    self._length_slot(prop, widget))
             self.tuck_widgets[prop] = widget
             layout.addRow(label, widget)
+        self.inner = QtGui.QCheckBox("Into the flap of an earlier tuck")
+        self.inner.setToolTip(obj.getDocumentationOfProperty("Inner"))
+        self.inner.toggled.connect(lambda on: self._queue("Inner", repr(bool(on))))
+        layout.addRow(self.inner)
         form.layout().insertWidget(2, box)          # after the line and the fold boxes
         return form
 
@@ -44,3 +48,6 @@ class TuckTaskPanel(FoldTaskPanel):
             widget.blockSignals(True)
             widget.setProperty("rawValue", float(getattr(self.fold, prop).Value))
             widget.blockSignals(False)
+        self.inner.blockSignals(True)
+        self.inner.setChecked(bool(self.fold.Inner))
+        self.inner.blockSignals(False)

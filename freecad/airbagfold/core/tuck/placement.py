@@ -54,16 +54,21 @@ def _half_turn(t, radius, chord_factor, rows):
     return across, up, phase
 
 
-def place(stack, positions, chord_factor, rows):
-    """The Placement of `positions` (the cut mesh's nodes) by the tuck of `stack`."""
+def place(stack, positions, chord_factor, rows, moves=None):
+    """The Placement of `positions` (the cut mesh's nodes) by the tuck of `stack`;
+    `moves`: the sheets an inner tuck moves beyond the line (layers.inner_sheets),
+    None: all fabric beyond the line.  Beyond the line, the top layers an inner tuck does not move are lifted over its
+    bends as on the stationary side."""
     frame = stack.frame
     t, v, z = frame.across(positions), frame.along(positions), positions[:, 2]
-    moving = t > stack.eps
+    beyond = t > stack.eps
+    moving = beyond if moves is None else beyond & moves
     width, lift, heights = stack.width_at(v), stack.lift_at(v), stack.heights(v)
     bottom_top, top_bottom, _ = heights
     f, r_bottom, _, r_top = _radius(heights, z, width)
     # stationary: the bottom group stays, the top group rises and slides off its slope
-    share = np.where(moving, 1.0, stack.slope_share(t))
+    share = np.where(moving, 1.0, np.where(beyond, stack.beyond_share(t),
+                                           stack.slope_share(t)))
     top_t = t - stack.slope_shift(np.minimum(t, 0.0), lift)
     top_z = np.maximum(z, top_bottom) + lift * share
     bottom_t, bottom_z = t.copy(), np.minimum(z, bottom_top)

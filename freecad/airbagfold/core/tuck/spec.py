@@ -31,6 +31,8 @@ class TuckSpec:
     ramp: float = DEFAULT_RAMP  # mm, the length of the lift's slopes
     bend_resolution: int = DEFAULT_TUCK_RESOLUTION
     clearance: float = DEFAULT_CLEARANCE
+    inner: bool = False         # tuck only the layers inside the outermost two (a tuck into
+                                # the flap of an earlier tuck: the outer layers stay)
 
     def validate(self):
         p = np.asarray(self.point, dtype=float)
@@ -54,6 +56,8 @@ class TuckSpec:
         if not (np.isfinite(self.depth) and self.depth >= 0):
             raise AirbagFoldError(f"tuck depth must be 0 (all of the part beyond the line) "
                                   f"or more, got {self.depth!r}")
+        if not isinstance(self.inner, (bool, np.bool_)):
+            raise AirbagFoldError(f"inner must be true or false, got {self.inner!r}")
         if not (np.isfinite(self.ramp) and self.ramp > 0):
             raise AirbagFoldError(f"tuck ramp must be greater than 0 mm, got {self.ramp!r}")
 

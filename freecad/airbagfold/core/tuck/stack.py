@@ -10,7 +10,7 @@ the ends of the line (where it meets the rim) the width fades to nothing over `r
 the rim crossing the line is not stretched; beyond the tucked tip the lift comes down over
 `ramp` too.
 """
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -39,13 +39,16 @@ def smoothstep_excess(u):
 class TuckStack:
     """What the tuck reads off the mesh: the frame; along the line, in bins of one element
     size (centres `bins`), the bottom group's highest layer, the top group's lowest and
-    both groups' thicknesses summed; the line's span along it (v_lo..v_hi), the moving
-    part's reach and the tuck's depth."""
+    both groups' thicknesses summed, and the lowest and highest layer (the outer layers,
+    which an inner tuck leaves where they are); the line's span along it (v_lo..v_hi), the
+    moving part's reach and the tuck's depth."""
     frame: FoldFrame
     bins: np.ndarray
     bottom_tops: np.ndarray
     top_bottoms: np.ndarray
     thicknesses: np.ndarray
+    outer_bottoms: np.ndarray
+    outer_tops: np.ndarray
     v_lo: float
     v_hi: float
     reach: float                # the moving part's farthest distance beyond the line
@@ -54,6 +57,7 @@ class TuckStack:
     ramp: float
     element_size: float
     eps: float
+    inner: bool                 # only the layers inside the outer ones move
 
     @classmethod
     def of(cls, mesh, spec):
@@ -69,28 +73,45 @@ class TuckStack:
         if not (t < -eps).any():
             raise AirbagFoldError("the tuck line misses the bag: the whole bag would move "
                                   f"(line through {tuple(spec.point)})")
-        reach = float(t[moving].max())
-        if spec.depth and spec.depth < reach - 1e-6 * mesh_scale(x):
+        size = float(np.sqrt(np.median(element_areas(x, mesh.elements))))
+        v, z = _crossings(mesh, t, frame.along(x), eps)
+        bins, groups, span = _groups(v, z, size, 1e-6 * mesh_scale(x), spec.inner)
+        if not len(bins):
+            raise AirbagFoldError(
+                f"the tuck line through {tuple(spec.point)} crosses "
+                + ("no layers inside the outer two: an inner tuck pushes in the flap of an "
+                   "earlier tuck" if spec.inner else
+                   "a single layer: a tuck pushes fabric in between layers"))
+        stack = cls(frame, bins, *groups, *span, 0.0, 0.0, float(spec.width),
+                    float(spec.ramp), size, eps, bool(spec.inner))
+        return stack.reaching(float(t[moving].max()), spec)
+
+    def reaching(self, reach, spec):
+        """The stack with the moving part reaching `reach` beyond the line, the depth at
+        least that; a depth given below it is refused."""
+        if spec.depth and spec.depth < reach - 1e3 * self.eps:
             raise AirbagFoldError(
                 f"the part beyond the tuck line reaches {reach:.1f} mm beyond it, deeper than "
                 f"the tuck depth {spec.depth:g} mm: a tuck pushes in all of it; move the line "
                 f"{reach - spec.depth:.1f} mm toward the edge or set the depth to 0")
-        size = float(np.sqrt(np.median(element_areas(x, mesh.elements))))
-        v, z = _crossings(mesh, t, frame.along(x), eps)
-        bins, groups = _groups(v, z, size, 1e-6 * mesh_scale(x))
-        if not len(bins):
-            raise AirbagFoldError(
-                f"the tuck line through {tuple(spec.point)} crosses a single layer: a tuck "
-                "pushes fabric in between layers")
-        return cls(frame, bins, *groups, float(v.min()), float(v.max()), reach,
-                   max(float(spec.depth), reach), float(spec.width), float(spec.ramp),
-                   size, eps)
+        return replace(self, reach=reach, depth=max(float(spec.depth), reach))
 
     def heights(self, v):
         """Per position along the line: the bottom group's top, the top group's bottom and
         the two groups' thicknesses summed."""
         return tuple(np.interp(v, self.bins, values) for values in
                      (self.bottom_tops, self.top_bottoms, self.thicknesses))
+
+    def outer(self, v):
+        """Per position along the line: the lowest and the highest layer there."""
+        return (np.interp(v, self.bins, self.outer_bottoms),
+                np.interp(v, self.bins, self.outer_tops))
+
+    def beyond_share(self, t):
+        """0..1 beyond the line: 1 up to one element size past it, 0 a ramp farther: how
+        much of the lift the outer top layer of an inner tuck keeps there, over the bends."""
+        margin = MARGIN_ELEMENTS * self.element_size
+        return smoothstep((margin + self.ramp - t) / self.ramp)
 
     def fade(self, v):
         """0..1 along the line: 0 beyond its ends, 1 farther than `ramp` inside them."""
@@ -116,6 +137,8 @@ class TuckStack:
     def slope_shift(self, t, lift):
         """How far the lifted fabric at t moves away from the line so that the slope it
         climbs takes no more fabric than it had (the path lengthens by h^2 / 2L)."""
+        if self.inner:
+            return np.zeros_like(t)          # the outer layers are held at both ends
         u = (t - (self.full_lift_until - self.ramp)) / self.ramp
         return lift ** 2 / (2.0 * self.ramp) * smoothstep_excess(u)
 
@@ -137,24 +160,31 @@ def _crossings(mesh, t, v, eps):
     return v, z
 
 
-def _groups(v, z, size, tol):
-    """The stack at the line, bin by bin along it: bin centres, and per bin the bottom
-    group's top, the top group's bottom and both groups' thicknesses summed (the groups
-    split at the bin's mid-height); bins crossing a single layer are left out."""
+def _groups(v, z, size, tol, inner):
+    """The stack at the line, bin by bin along it: bin centres; per bin the bottom group's
+    top, the top group's bottom and both groups' thicknesses summed (the groups split at
+    the bin's mid-height), the lowest and the highest layer; and the span (v_lo, v_hi) of
+    the meeting points that belong to the groups.  `inner`: the groups leave out the
+    lowest and the highest layer.  Bins without two groups are left out."""
     index = np.floor((v - v.min()) / size).astype(np.int64)
     order = np.argsort(index, kind="stable")
     index, v, z = index[order], v[order], z[order]
     starts = np.flatnonzero(np.r_[True, np.diff(index) > 0])
-    rows = []
+    rows, kept = [], np.zeros(len(v), dtype=bool)
     for lo, hi in zip(starts, np.r_[starts[1:], len(index)]):
         zs = z[lo:hi]
-        if np.ptp(zs) <= tol:
+        low, high = zs.min(), zs.max()
+        member = ((zs > low + tol) & (zs < high - tol)) if inner else np.ones(len(zs), bool)
+        if not member.any() or np.ptp(zs[member]) <= tol:
             continue
-        split = 0.5 * (zs.min() + zs.max())
-        below, above = zs[zs <= split], zs[zs > split]
-        rows.append((v[lo:hi].mean(), below.max(), above.min(),
-                     np.ptp(below) + np.ptp(above)))
+        group = zs[member]
+        split = 0.5 * (group.min() + group.max())
+        below, above = group[group <= split], group[group > split]
+        rows.append((v[lo:hi][member].mean(), below.max(), above.min(),
+                     np.ptp(below) + np.ptp(above), low, high))
+        kept[lo:hi] = member
     if not rows:
-        return np.zeros(0), (np.zeros(0),) * 3
+        return np.zeros(0), (np.zeros(0),) * 5, (0.0, 0.0)
     rows = np.array(rows)
-    return rows[:, 0], (rows[:, 1], rows[:, 2], rows[:, 3])
+    return rows[:, 0], tuple(rows[:, k] for k in range(1, 6)), (float(v[kept].min()),
+                                                               float(v[kept].max()))

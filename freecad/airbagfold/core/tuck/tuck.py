@@ -14,6 +14,7 @@ from ..layered_mesh import KIND_BEND, KIND_FLAT, KIND_RIM, KIND_TRANSIENT, Layer
 from ..topology import element_any, element_max, element_min
 from .placement import place, row_rates
 from .spec import MAX_TUCK_AREA_CHANGE
+from .layers import inner_sheets
 from .stack import TuckStack
 
 
@@ -26,9 +27,19 @@ def tuck(mesh, spec, check_penetration=True):
     area changes or the result penetrates itself."""
     spec.validate()
     stack = TuckStack.of(mesh, spec)
+    moves = None
+    if spec.inner:
+        moves = inner_sheets(mesh, stack)
+        beyond = stack.frame.across(mesh.positions) > stack.eps
+        if not (moves & beyond).any():
+            raise AirbagFoldError(
+                f"the tuck line through {tuple(spec.point)} has no flap beyond it between "
+                "the outer layers: an inner tuck pushes in the flap of an earlier tuck")
+        stack = stack.reaching(float(stack.frame.across(mesh.positions)[moves & beyond].max()),
+                               spec)
     rows, cf = int(spec.bend_resolution), spec.chord_factor
-    cut = _cut_rows(mesh, stack, rows, cf)
-    placed = place(stack, cut.positions, cf, rows)
+    cut, moves = _cut_rows(mesh, stack, rows, cf, moves)
+    placed = place(stack, cut.positions, cf, rows, moves)
     _check_room(cut, stack, spec, placed)
     out = LayeredMesh(placed.positions, cut.reference, cut.elements, cut.part,
                       _kinds(cut, placed))
@@ -48,9 +59,10 @@ def tuck(mesh, spec, check_penetration=True):
     return out
 
 
-def _cut_rows(mesh, stack, rows, chord_factor):
+def _cut_rows(mesh, stack, rows, chord_factor, moves):
     """The mesh cut conformingly along the line and the half turns' rows
-    t = k pi rho / rows (k = 0..rows), rho at full width."""
+    t = k pi rho / rows (k = 0..rows), rho at full width; and `moves` (None, or the nodes
+    on the sheets an inner tuck moves) on the cut mesh's nodes."""
     x = mesh.positions
     t = stack.frame.across(x)
     rho = row_rates(stack, stack.frame.along(x), x[:, 2], chord_factor)
@@ -58,8 +70,11 @@ def _cut_rows(mesh, stack, rows, chord_factor):
     el = mesh.elements
     band = (element_min(fields[-1], el) < 0) & (element_max(fields[0], el) > 0)
     spacing = np.pi * float(np.min(rho[t > stack.eps])) / rows
-    cut, _ = cut_region(mesh, fields, band, snap_limit=SNAP_ROWS * spacing)
-    return cut
+    if moves is not None:
+        band &= element_max(moves.astype(float), el) > 0.0     # only the inner sheets bend
+    carry = [] if moves is None else [moves.astype(float)]
+    cut, info = cut_region(mesh, fields, band, carry=carry, snap_limit=SNAP_ROWS * spacing)
+    return cut, None if moves is None else info["carry"][0] > 0.5
 
 
 def _check_room(cut, stack, spec, placed):
@@ -87,7 +102,9 @@ def _check_room(cut, stack, spec, placed):
             f"the tuck parts the stationary layers over {-stack.full_lift_until + spec.ramp:.1f}"
             f" mm beyond the line, which reaches the rim near ({x[i, 0]:.1f}, "
             f"{x[i, 1]:.1f}) mm: the stationary side is too short for a tuck "
-            f"{stack.depth:.1f} mm deep; move the line toward the edge or shorten the ramp")
+            f"{stack.depth:.1f} mm deep; move the line toward the edge or shorten the ramp"
+            + ("; to tuck into the flap of an earlier tuck, tuck only its inner layers "
+               "(inner)" if stack.thicknesses.max() > 0 and not stack.inner else ""))
 
 
 def _kinds(cut, placed):
