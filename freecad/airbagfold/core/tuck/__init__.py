@@ -2,7 +2,8 @@
 (docs/method.md, "Tucks").
 
 Its modules, each importing only those listed before it: spec (TuckSpec, the constants),
-stack (the groups and the lift), placement (every node placed), tuck (tuck()).
+stack (the groups and the lift), layers (what an inner tuck moves), placement (every node
+placed), tuck (tuck()).
 """
 from .spec import DEFAULT_RAMP, DEFAULT_TUCK_RESOLUTION, DEFAULT_TUCK_WIDTH, TuckSpec
 from .tuck import tuck

@@ -15,7 +15,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ..errors import AirbagFoldError
-from ..fold.axis import line_nodes, mesh_scale
+from ..fold.axis import mesh_scale
 from ..fold.spec import FoldFrame
 from ..geometry import element_areas
 from ..topology import unique_edges

@@ -12,9 +12,9 @@ from ..fold.spec import SNAP_ROWS
 from ..geometry import element_side_strains
 from ..layered_mesh import KIND_BEND, KIND_FLAT, KIND_RIM, KIND_TRANSIENT, LayeredMesh
 from ..topology import element_any, element_max, element_min
+from .layers import inner_sheets
 from .placement import place, row_rates
 from .spec import MAX_TUCK_AREA_CHANGE
-from .layers import inner_sheets
 from .stack import TuckStack
 
 
