@@ -1,6 +1,7 @@
 """The Tuck feature in real FreeCAD: a tuck of a Gmsh disc judged on the written deck by
 the independent readers; editing, errors, bad arguments, persistence, plans."""
 import json
+import os
 
 import numpy as np
 import pytest
@@ -13,6 +14,7 @@ from independent import edge_check, polygon_area, polygon_of, read_deck, signed_
 from independent_fidelity import deck_fidelity
 from independent_intersect import count_self_intersections, min_clearance
 
+from conftest import REPO
 from persistence import assert_reopens_identical
 
 GAP = 0.4
@@ -171,3 +173,48 @@ def test_plan_tuck_keys_are_checked_by_name(entry, message):
     with pytest.raises(PlanError, match=message.replace("[", r"\[").replace("]", r"\]")
                        .replace("(", r"\(").replace(")", r"\)")):
         parse_plan({**PLAN, "folds": [fold]})
+
+
+
+@pytest.fixture(scope="module")
+def passenger(freecad, tmp_path_factory):
+    """examples/passenger_tucks.json (issue 19, deliverable 6): a 700 x 500 mm bag with cut
+    corners, two tucks, a zigzag and a roll, coarsened; its report and deck."""
+    out = tmp_path_factory.mktemp("passenger")
+    report = run_plan(os.path.join(REPO, "examples", "passenger_tucks.json"), str(out),
+                      pictures=False)
+    deck = read_deck(str(out / "passenger_tucks.k"))
+    return report, deck, deck_fidelity(deck)
+
+
+def test_the_passenger_bag_example_plan_is_sound_on_the_deck(passenger):
+    report, deck, _ = passenger
+    assert [s["label"] for s in report["steps"]][1:] == [
+        "Tuck001", "Tuck002", "Zigzag003", "Roll004", "Coarsen"]
+    nodes, shells, _, reference = deck
+    polys = [polygon_of(conn) for _, conn in shells.values()]
+    assert edge_check(polys) == (0, 0)
+    assert signed_volume(nodes, polys) > 0
+    assert count_self_intersections(nodes, polys) == 0
+    area = sum(polygon_area([nodes[n] for n in p]) for p in polys)
+    ref = sum(polygon_area([reference[n] for n in p]) for p in polys)
+    assert abs(area / ref - 1) < 5e-4
+    points = np.array(list(nodes.values()))
+    extent = points.max(axis=0) - points.min(axis=0)
+    assert extent[0] == pytest.approx(202.4, abs=5)       # tucks and zigzag: 700 -> 202
+
+
+@pytest.mark.xfail(strict=True, reason="the issue's package of about 200 x 100 mm: the "
+                   "example's is 202 x 163 mm (three roll turns; a fourth penetrates)")
+def test_the_passenger_bag_packs_to_about_200_by_100(passenger):
+    nodes = passenger[1][0]
+    points = np.array(list(nodes.values()))
+    extent = points.max(axis=0) - points.min(axis=0)
+    assert extent[1] <= 120.0
+
+
+@pytest.mark.xfail(strict=True, reason="issue 17's largest stretch of 10 % on the passenger "
+                   "example: 127 % (a transient patch where the roll's bends cross the "
+                   "tucks' and the zigzag's; 69 % of the fabric with an edge beyond 5 %)")
+def test_the_passenger_bag_is_stretched_at_most_10_percent(passenger):
+    assert passenger[2]["stretch_max"] <= 10.0

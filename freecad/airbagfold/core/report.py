@@ -11,10 +11,14 @@ from .topology import (duplicate_node_pairs, edge_use_report,
 
 
 def layer_count(mesh, tolerance=0.01):
-    """Distinct heights of panel fabric lying flat (flat layers and transient patches):
-    the layer count of a folded package.  Heights closer than `tolerance` (mm, far below
-    any clearance) are one layer."""
+    """Distinct heights of panel fabric lying flat (flat layers and transient patches
+    whose corners lie level within `tolerance`, so not a tuck's slopes): the layer count
+    of a folded package.  Heights closer than `tolerance` (mm, far below any clearance)
+    are one layer."""
     flat = mesh.elements[(mesh.kind == KIND_FLAT) | (mesh.kind == KIND_TRANSIENT)]
+    if len(flat):
+        z = np.where(flat >= 0, mesh.positions[np.maximum(flat, 0), 2], np.nan)
+        flat = flat[np.nanmax(z, axis=1) - np.nanmin(z, axis=1) <= tolerance]
     if len(flat) == 0:
         return 0
     z = np.unique(mesh.positions[flat[:, 0], 2])
