@@ -179,7 +179,8 @@ def test_plan_tuck_keys_are_checked_by_name(entry, message):
 @pytest.fixture(scope="module")
 def passenger(freecad, tmp_path_factory):
     """examples/passenger_tucks.json (issue 19, deliverable 6): a 700 x 500 mm bag with cut
-    corners, two tucks, a zigzag and a roll, coarsened; its report and deck."""
+    corners, two tucks, a zigzag and a roll, coarsened; its report, deck and the deck's
+    figures."""
     out = tmp_path_factory.mktemp("passenger")
     report = run_plan(os.path.join(REPO, "examples", "passenger_tucks.json"), str(out),
                       pictures=False)
@@ -205,7 +206,9 @@ def test_the_passenger_bag_example_plan_is_sound_on_the_deck(passenger):
 
 
 @pytest.mark.xfail(strict=True, reason="the issue's package of about 200 x 100 mm: the "
-                   "example's is 202 x 163 mm (three roll turns; a fourth penetrates)")
+                   "example's is 202 x 163 mm (the roll's three turns widen with the package, "
+                   "lines at y = 150, 19.7, -145.5, and take all of the bag; four narrower "
+                   "ones from y = 200 penetrate at the third)")
 def test_the_passenger_bag_packs_to_about_200_by_100(passenger):
     nodes = passenger[1][0]
     points = np.array(list(nodes.values()))
