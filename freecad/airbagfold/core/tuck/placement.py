@@ -57,8 +57,8 @@ def _half_turn(t, radius, chord_factor, rows):
 def place(stack, positions, chord_factor, rows, moves=None):
     """The Placement of `positions` (the cut mesh's nodes) by the tuck of `stack`;
     `moves`: the sheets an inner tuck moves beyond the line (layers.inner_sheets),
-    None: all fabric beyond the line.  Beyond the line, the top layers an inner tuck does not move are lifted over its
-    bends as on the stationary side."""
+    None: all fabric beyond the line.  Beyond the line, the top layers an inner tuck does
+    not move are lifted over its bends as on the stationary side."""
     frame = stack.frame
     t, v, z = frame.across(positions), frame.along(positions), positions[:, 2]
     beyond = t > stack.eps
