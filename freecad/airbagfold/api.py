@@ -49,7 +49,7 @@ if FreeCAD.GuiUp:
 
 __all__ = ["disc_outline", "rectangle_outline", "polygon_outline", "outline_from_file",
            "add_bag", "add_bag_mesh", "add_imported_bag", "add_fold", "add_roll",
-           "add_zigzag", "expand", "add_coarsen", "add_check", "check_report",
+           "add_zigzag", "add_tuck", "expand", "add_coarsen", "add_check", "check_report",
            "layered_mesh", "report", "require_valid", "result_warnings", "solver_readiness",
            "inflated_volume", "export_lsdyna", "export", "AirbagFoldError",
            # deprecated aliases, removed in 0.3
