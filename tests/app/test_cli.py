@@ -122,7 +122,7 @@ def test_freecad_unit_test_registration_runs_in_freecadcmd(tmp_path):
     result = subprocess.run(["freecadcmd", "-t", "freecad.airbagfold.selftest"],
                             capture_output=True, text=True, timeout=300, cwd=tmp_path)
     text = result.stdout + result.stderr
-    assert "Ran 1 test" in text and "\nOK" in text, text[-2000:]
+    assert "Ran 2 tests" in text and "\nOK" in text, text[-2000:]      # the two cases
 
 
 def test_paper_table_prints_the_comparison_and_refuses_bad_reports(tmp_path):

@@ -155,5 +155,5 @@ def test_bad_values_of_the_new_calls_are_named_and_change_nothing(doc):
     doc.recompute()
     with pytest.raises(api.AirbagFoldError, match="pressure must be greater than 0 MPa, got 0"):
         api.inflated_volume(mesh, pressure=0)
-    with pytest.raises(api.AirbagFoldError, match="no BagMesh upstream"):
+    with pytest.raises(api.AirbagFoldError, match="no BagMesh or ImportedBag upstream"):
         api.flat_bag(bag)
