@@ -7,17 +7,14 @@ on its *ELEMENT line (as Airbag Fold writes them: the id kept), else the first *
 lists it, else its *ELEMENT line's set, else part 1; a named set without an id gets the
 next free id, in the order the sets appear.
 """
-import os
 import re
 
-from ..core.errors import AirbagFoldError
-from .deck_cards import (Line, imported_mesh, integer, new_collected, read_lines, real,
-                         shell_nodes)
+from .deck_cards import (Line, enter_file, imported_mesh, included_file, integer,
+                         new_collected, read_lines, real, shell_nodes)
 
 SHELL_TYPE = re.compile(r"^(S3|S3R|S3RS|STRI3|S4|S4R|S4RS|S4RSW|S4R5|M3D3|M3D4|M3D4R|"
                         r"R3D3|R3D4|SFM3D3|SFM3D4|SFM3D4R|CPS3|CPS4|CPS4R)$")
 PART_SET = re.compile(r"^P(\d+)(_|$)", re.IGNORECASE)
-INCLUDE_DEPTH = 20
 
 
 def _options(text):
@@ -37,10 +34,7 @@ class _Reader:
         self.seen = []
 
     def read(self, path, depth=0):
-        path = os.path.abspath(path)
-        if depth > INCLUDE_DEPTH or path in self.seen:
-            raise AirbagFoldError(f"{path!r} includes itself (through *INCLUDE)")
-        self.seen.append(path)
+        path = enter_file(self.seen, path, depth)
         mode, options = None, {}
         for number, text in enumerate(read_lines(path, "Abaqus input"), start=1):
             if text.startswith("**") or not text.strip():
@@ -53,12 +47,8 @@ class _Reader:
                     line.fail("part and assembly input (*INSTANCE) is not read; write the "
                               "input flat (without parts and instances)")
                 if mode == "INCLUDE":
-                    name = options.get("INPUT", "").strip('"')
-                    included = name if os.path.isabs(name) else os.path.join(
-                        os.path.dirname(path), name)
-                    if not name or not os.path.isfile(included):
-                        line.fail(f"included file {included!r} not found")
-                    self.read(included, depth + 1)
+                    self.read(included_file(line, options.get("INPUT", "").strip('"')),
+                              depth + 1)
                 if mode == "ELEMENT" and not SHELL_TYPE.match(options.get("TYPE", "").upper()):
                     mode = "SKIPPED ELEMENT"
                 if mode == "ELSET":

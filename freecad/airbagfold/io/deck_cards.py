@@ -26,6 +26,29 @@ class Line:
         raise AirbagFoldError(f"{self.where()}: {message}: {self.text.rstrip()[:80]!r}")
 
 
+INCLUDE_DEPTH = 20         # *INCLUDE nested this deep at most
+
+
+def enter_file(seen, path, depth):
+    """The absolute path of a deck file about to be read, added to `seen`; an error when
+    it is being read already (a file that includes itself) or includes nest too deep."""
+    path = os.path.abspath(path)
+    if depth > INCLUDE_DEPTH or path in seen:
+        raise AirbagFoldError(f"{path!r} includes itself (through *INCLUDE)")
+    seen.append(path)
+    return path
+
+
+def included_file(line, name):
+    """The file an *INCLUDE on `line` (a Line) names, relative to the including file; an
+    error naming the line when there is none."""
+    included = name if os.path.isabs(name) else os.path.join(os.path.dirname(line.path),
+                                                             name)
+    if not name or not os.path.isfile(included):
+        line.fail(f"included file {included!r} not found")
+    return included
+
+
 def read_lines(path, what="deck"):
     """The lines of a text file, or an error naming it."""
     if not os.path.isfile(path):

@@ -3,14 +3,11 @@ _BETA, _MCID, _OFFSET forms), *PART (titles), *INCLUDE followed (a relative name
 including file's folder); every other keyword is skipped.  Cards in standard fixed width
 (*NODE I8, 3E16; *ELEMENT_SHELL I8 fields; *PART I10) or free format (comma-separated).
 """
-import os
 
-from ..core.errors import AirbagFoldError
-from .deck_cards import (Line, imported_mesh, integer, new_collected, read_lines, real,
-                         shell_nodes)
+from .deck_cards import (Line, enter_file, imported_mesh, included_file, integer,
+                         new_collected, read_lines, real, shell_nodes)
 
 SHELL_EXTRA_CARDS = {"THICKNESS": 1, "BETA": 1, "MCID": 1, "OFFSET": 1}
-INCLUDE_DEPTH = 20
 # *PART forms with extra cards after the part id card: the first part's title is read
 PART_FORMS = ("PART_CONTACT", "PART_INERTIA", "PART_PRINT", "PART_AVERAGED")
 
@@ -83,10 +80,7 @@ class _Reader:
         self.seen = []
 
     def read(self, path, depth=0):
-        path = os.path.abspath(path)
-        if depth > INCLUDE_DEPTH or path in self.seen:
-            raise AirbagFoldError(f"{path!r} includes itself (through *INCLUDE)")
-        self.seen.append(path)
+        path = enter_file(self.seen, path, depth)
         keyword, wide = None, False
         for number, text in enumerate(read_lines(path), start=1):
             if text.startswith("$") or not text.strip():
@@ -125,12 +119,7 @@ class _Reader:
                 if keyword.parts_left is not None:
                     keyword.parts_left -= 1
         elif name == "INCLUDE":
-            file_name = line.text.strip().strip('"')
-            included = file_name if os.path.isabs(file_name) else os.path.join(
-                os.path.dirname(line.path), file_name)
-            if not os.path.isfile(included):
-                line.fail(f"included file {included!r} not found")
-            self.read(included, depth + 1)
+            self.read(included_file(line, line.text.strip().strip('"')), depth + 1)
 
 
 def read_keyword(path):
