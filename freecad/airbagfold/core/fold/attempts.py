@@ -21,7 +21,7 @@ from .mapping import Attempt, FoldTask, fold_cut
 from .patch_relaxation import relax_patches
 from .penetration import near_line, penetrates, penetrating_pairs
 from .spec import (ACROSS, AREA_KEPT, CONNECTOR_PULLS, KEPT_SHARE_PULLS, KEPT_SHARE_STEPS,
-                   MAX_AREA_CHANGE, MAX_STRETCH, NESTED, OUTERMOST_GAIN, OUTERMOST_PULL,
+                   MAX_AREA_CHANGE, MAX_STRETCH, NESTED, OUTERMOST_GAIN, OUTERMOST_PULLS,
                    RELAX_PAIRS)
 
 
@@ -177,14 +177,17 @@ def _fold_at(task, check_penetration, last_resort):
 def _tension_free(task, check_penetration, chosen):
     """`chosen`, or the tension-free attempt if it strains clearly less fabric: its
     connectors held on their outermost layer's rate (rate_field.outermost_rate), so that
-    no layer is stretched to meet an inner one; kept only if it keeps the area, does not
-    penetrate and leaves at most OUTERMOST_GAIN of `chosen`'s strain cost."""
-    out, _, change = _fold_with(task, Attempt(OUTERMOST_PULL, outermost=True))
-    if out is None or change > AREA_KEPT or _stretch(out, task.mesh) > MAX_STRETCH:
-        return chosen
-    if check_penetration and penetrates(out, task.mesh, task.spec, task.element_size):
-        return chosen
-    return out if strain_cost(out) <= OUTERMOST_GAIN * strain_cost(chosen) else chosen
+    no layer is stretched to meet an inner one; the first of OUTERMOST_PULLS that keeps
+    the area, does not penetrate and passes MAX_STRETCH is kept if it leaves at most
+    OUTERMOST_GAIN of `chosen`'s strain cost."""
+    for pull in OUTERMOST_PULLS:
+        out, _, change = _fold_with(task, Attempt(pull, outermost=True))
+        if out is None or change > AREA_KEPT or _stretch(out, task.mesh) > MAX_STRETCH:
+            continue
+        if check_penetration and penetrates(out, task.mesh, task.spec, task.element_size):
+            continue
+        return out if strain_cost(out) <= OUTERMOST_GAIN * strain_cost(chosen) else chosen
+    return chosen
 
 
 def _kept_share(task, check_penetration):

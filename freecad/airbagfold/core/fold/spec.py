@@ -28,9 +28,11 @@ CONNECTOR_STIFFNESS = 1e4       # weight of "rho equal across a connector" again
 # itself beside a connector (its rate must fall to a small radius there)
 CONNECTOR_PULLS = (0.1, 1.0, 1e2, 0.01)
 # the tension-free attempt (attempts.py): its connectors held this firmly on the rate of
-# their outermost layer; it replaces the ladder's fold when it leaves no more than this
-# share of the fabric strained (core/fidelity.strain_cost)
-OUTERMOST_PULL = 1e2
+# their outermost layer, the softer hold where the firm one penetrates (a flap tip where
+# a crossed U meets the rim, at 4.4 mm on the demo's third fold); it replaces the ladder's
+# fold when it leaves no more than this share of the fabric strained
+# (core/fidelity.strain_cost)
+OUTERMOST_PULLS = (1e2, 1.0)
 OUTERMOST_GAIN = 0.9
 ACROSS_FRACTION = 0.2           # node pairs of a connector tied where R changes this much,
 ALONG_FRACTION = 0.7            # ... or t does (a connector crossing the line)
