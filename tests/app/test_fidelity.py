@@ -1,6 +1,7 @@
 """Fold fidelity on the demo's deck (issue 17's figures; coarsened, as plans end by default), judged by tests/independent_fidelity.py
 on the written LS-DYNA deck; the product's own report.json and Check give the same figures.
 Targets not met yet are strict expected failures with the measured figure."""
+import json
 import os
 
 import pytest
@@ -18,6 +19,27 @@ def demo(freecad, tmp_path_factory):
     report = run_plan(os.path.join(REPO, "examples", "paper_case_study.json"), str(out),
                       pictures=False)
     return report, deck_fidelity(read_deck(str(out / "paper_case_study.k")))
+
+
+@pytest.fixture(scope="module")
+def demo_fine(freecad, tmp_path_factory):
+    """The demo's plan at 4.4 mm (38,504 elements), judged on its deck."""
+    with open(os.path.join(REPO, "examples", "paper_case_study.json")) as plan_file:
+        plan = json.load(plan_file)
+    plan["name"], plan["mesh"]["size"] = "paper_case_study_fine", 4.4
+    out = tmp_path_factory.mktemp("demo_fine")
+    path = out / "plan.json"
+    path.write_text(json.dumps(plan))
+    report = run_plan(str(path), str(out / "out"), pictures=False)
+    return report, deck_fidelity(read_deck(str(out / "out" / "paper_case_study_fine.k")))
+
+
+def test_at_4_4_mm_most_fabric_strained_under_1_percent(demo_fine):
+    """The issue's targets hold at 4.4 mm too where they hold at 10 mm: the tension-free
+    attempt's soft hold where its firm one penetrates at a flap tip (20.4 % before it)."""
+    report, deck = demo_fine
+    assert abs(report["area_change_percent"]) <= 0.05
+    assert deck["share_over_1"] <= 15.0
 
 
 def test_the_report_gives_the_figures_the_deck_gives(demo):
