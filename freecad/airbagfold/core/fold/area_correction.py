@@ -16,6 +16,10 @@ from ..topology import element_any
 from .rate_field import coupled, rate_edges, spd_factor
 from .spec import AREA_STEPS, AREA_TOLERANCE, MAX_AREA_SHIFT
 
+# a uniform stretch this small is taken without trying the least-shear correction: it
+# stretches no edge by more, and the least-shear one crowds the same area into less fabric
+UNIFORM_ENOUGH = 0.01
+
 
 def keep_area(folded, max_step, joined, share):
     """Give the folded flats back the area the fold took or added: the uniform stretch or
@@ -23,8 +27,14 @@ def keep_area(folded, max_step, joined, share):
     (fidelity.strained_area).  `folded`: a FoldedCut; max_step: an element size; share < 1
     restores only that share of the defect.  Returns the positions, rho and the relative
     change of the total area left."""
-    least_shear = _least_shear(folded, max_step, joined, share)
     uniform = _uniform_stretch(folded, max_step, share)
+    if uniform is not None and uniform[3] <= UNIFORM_ENOUGH:
+        uniform = uniform[:3]
+        if uniform[2] <= AREA_TOLERANCE:
+            return uniform        # no edge stretched by 1 % more: as good as it gets
+    elif uniform is not None:
+        uniform = uniform[:3]
+    least_shear = _least_shear(folded, max_step, joined, share)
     if uniform is None or least_shear[2] < uniform[2] - AREA_TOLERANCE:
         return least_shear
     if uniform[2] < least_shear[2] - AREA_TOLERANCE:
@@ -40,8 +50,9 @@ def keep_area(folded, max_step, joined, share):
 def _uniform_stretch(folded, max_step, share):
     """The folded flats stretched uniformly across the line: rho changes by c d at a node
     the distance d = t - pi rho beyond the end of its bend, so the flat grows by pi c and
-    the bend keeps its rows.  c by Newton steps on the total area.  None when it would move
-    a node further than MAX_AREA_SHIFT element sizes."""
+    the bend keeps its rows.  c by Newton steps on the total area.  Returns the positions,
+    rho, the relative area change left and the stretch pi |c|; None when it would move a
+    node further than MAX_AREA_SHIFT element sizes."""
     cut, positions, t, rho = folded.mesh, folded.positions, folded.across, folded.rho
     s, nvec = folded.axis.frame.sign, folded.axis.frame.normal
     el = cut.elements
@@ -70,7 +81,7 @@ def _uniform_stretch(folded, max_step, share):
     defect = float(element_areas(corrected, sub).sum()) - target
     new_rho = rho.copy()
     new_rho[free] += c * beyond
-    return corrected, new_rho, abs(defect) / reference_area
+    return corrected, new_rho, abs(defect) / reference_area, np.pi * abs(c)
 
 
 def _least_shear(folded, max_step, joined, share):
