@@ -266,11 +266,24 @@ DISC_HALVES = {
     ]}
 
 
-def test_disc_folded_in_half_four_times_keeps_the_guarantees(tmp_path, freecad):
+def halves(outline, quarter, width):
+    """DISC_HALVES with another outline, quarter line and width."""
+    folds = [dict(f, width=width) for f in DISC_HALVES["folds"]]
+    folds[2]["point"], folds[3]["point"] = [-quarter, 0], [0, -quarter]
+    return {**DISC_HALVES, "bag": {**DISC_HALVES["bag"], "outline": outline}, "folds": folds}
+
+
+@pytest.mark.parametrize("plan", [
+    DISC_HALVES,
+    halves({"disc": {"diameter": 640}}, 80, 2.0),
+    halves({"rectangle": {"width": 800, "height": 800}}, 100, 2.0)],
+    ids=["disc, 4 mm", "disc, 2 mm", "800 mm square, 2 mm"])
+def test_disc_folded_in_half_four_times_keeps_the_guarantees(plan, tmp_path, freecad):
     """Each fold doubles the stack: 32 layers where all four overlap.  The fourth bend's
     innermost layer lies 31 mm above the bottom, joined to layers far below it; the
-    connectors must hold softly there or that layer folds over itself."""
-    report = run_plan(DISC_HALVES, str(tmp_path), pictures=False)
+    connectors must hold softly there or that layer folds over itself.  Discs and squares,
+    widths from 2 mm (the issue's square at 2 mm was refused at the fourth fold)."""
+    report = run_plan(plan, str(tmp_path), pictures=False)
     deck = read_deck(str(tmp_path / "disc_halves.k"))
     assert_deck_guarantees(report, deck, 16)
     assert abs(deck_area_change(deck)) < 0.0002
