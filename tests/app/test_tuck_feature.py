@@ -207,7 +207,7 @@ def test_the_passenger_bag_example_plan_is_sound_on_the_deck(passenger):
 
 @pytest.mark.xfail(strict=True, reason="the issue's package of about 200 x 100 mm: the "
                    "example's is 202 x 163 mm (the roll's three turns widen with the package, "
-                   "lines at y = 150, 19.7, -145.5, and take all of the bag; four narrower "
+                   "lines at y = 150, 19.3, -147.3, and take all of the bag; four narrower "
                    "ones from y = 200 penetrate at the third)")
 def test_the_passenger_bag_packs_to_about_200_by_100(passenger):
     nodes = passenger[1][0]
