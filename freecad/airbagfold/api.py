@@ -273,7 +273,7 @@ def add_tuck(base, point=None, direction=None, width=TUCK["width"].default,
              line=None):
     """Tuck feature after `base` (a BagMesh, a Fold, a Tuck, ...): the part beyond the line
     (`side` of it) pushed in between the stationary layers, its top layers turning down
-    and its bottom layers up (docs/api.md, "Tucks").
+    and its bottom layers up (docs/method.md, "Tucks").
 
     point, direction or line: the tuck line, as for add_fold; width: the gap each of the
     two bends keeps between its layers (mm); depth: how far in the stationary layers part

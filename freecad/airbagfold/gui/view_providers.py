@@ -177,7 +177,7 @@ class ViewProviderZigzag(ViewProviderRoll):
 
 
 class ViewProviderTuck(ViewProviderFold):
-    """Tuck result: as a Fold's; its task panel has the tuck's Depth and Ramp."""
+    """Tuck result: as a Fold's; its task panel has the tuck's Depth, Ramp and Inner."""
 
     ICON = "AirbagFold_Tuck"
     PANEL_TYPE = "AirbagFold::Tuck"
