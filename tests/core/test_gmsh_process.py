@@ -2,6 +2,7 @@
 import os
 import time
 
+import numpy as np
 import pytest
 
 from freecad.airbagfold.meshing import gmsh_process
@@ -75,3 +76,58 @@ def test_an_unknown_choice_is_named():
     with pytest.raises(AirbagFoldError, match="unknown Gmsh 'newest': choose one of pypi, "
                                               "system or the path"):
         gmsh_process.gmsh_command("newest")
+
+
+RECTANGLE = ("Point(1) = {0, 0, 0, 3};\nPoint(2) = {40, 0, 0, 3};\nPoint(3) = {40, 25, 0, 3};\n"
+             "Point(4) = {0, 25, 0, 3};\nLine(1) = {1, 2};\nLine(2) = {2, 3};\n"
+             "Line(3) = {3, 4};\nLine(4) = {4, 1};\nCurve Loop(1) = {1, 2, 3, 4};\n"
+             "Plane Surface(1) = {1};\nMesh.RecombineAll = 1;\nMesh.MshFileVersion = 2.2;\n")
+
+
+def test_a_warm_gmsh_writes_what_a_cold_run_writes(tmp_path):
+    """The warm PyPI Gmsh (gmsh_server) meshes file after file, each the same bytes as a
+    Gmsh run of its own, and is not a running child between files."""
+    from freecad.airbagfold.meshing.gmsh_server import GmshServer
+    command = gmsh_process.gmsh_command("pypi")
+    geo = tmp_path / "rect.geo"
+    geo.write_text(RECTANGLE)
+    cold = tmp_path / "cold.msh"
+    gmsh_process.run(command, gmsh_process.GmshRun((str(geo), "-2", "-nt", "1", "-o",
+                                                    str(cold)), str(cold)))
+    server = GmshServer(command)
+    try:
+        for k in range(3):
+            warm = tmp_path / f"warm{k}.msh"
+            assert server.mesh(str(geo), str(warm))
+            assert warm.read_bytes() == cold.read_bytes()
+            assert not gmsh_process._children
+    finally:
+        server.close()
+    assert not server.alive and not server.mesh(str(geo), str(tmp_path / "after.msh"))
+
+
+def test_the_script_mesher_meshes_cold_where_its_warm_gmsh_died(tmp_path):
+    """A warm child that is gone (killed, or left after its idle time) costs nothing but
+    its speed: the script is meshed by a run of its own, and the mesher starts another."""
+    from freecad.airbagfold.meshing.script_mesher import script_mesher
+    mesher = script_mesher("pypi")
+    try:
+        first = mesher([RECTANGLE])[0]
+        for server in _idle_servers(mesher):
+            server.child.kill()
+            server.child.wait()
+        again = mesher([RECTANGLE])[0]
+        assert np.array_equal(first.elements, again.elements)
+        assert np.array_equal(first.xy, again.xy)
+        assert all(s.alive for s in _idle_servers(mesher))
+    finally:
+        mesher.close()
+
+
+def _idle_servers(mesher):
+    servers = []
+    while not mesher._idle.empty():
+        servers.append(mesher._idle.get())
+    for server in servers:
+        mesher._idle.put(server)
+    return servers
