@@ -7,8 +7,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from ..geometry import element_areas, element_normals, element_side_lengths, element_side_strains
-from ..quality import aspect_ratio, characteristic_length, scaled_jacobian, warpage_deg
+from ..geometry import element_areas, element_normals, element_side_lengths
 
 
 @dataclass(frozen=True)
@@ -30,33 +29,102 @@ class ElementMetrics:
 
 
 def element_metrics(pos, ref, el):
+    """The ElementMetrics of elements `el`.  The figures are quality's and geometry's
+    (characteristic_length, aspect_ratio, warpage_deg, scaled_jacobian, ...) to the bit,
+    with the corners gathered and the sides, areas and normals worked out once for all
+    of them (a merge pass asks for them twice over every candidate's star)."""
+    el = np.asarray(el)
+    tri = el[:, 3] < 0
     area, ref_area = element_areas(pos, el), element_areas(ref, el)
-    ref_sides = element_side_lengths(ref, el)
-    strain = element_side_strains(pos, ref, el)
+    sides, ref_sides = element_side_lengths(pos, el), element_side_lengths(ref, el)
+    normal = element_normals(pos, el)
+    longest = sides.max(axis=1)
     return ElementMetrics(
-        area_error=area - ref_area, ref_area=ref_area, worst_strain=strain.max(axis=1),
-        length=characteristic_length(pos, el), aspect=aspect_ratio(pos, el),
-        warpage=_warpage(pos, el), normal=element_normals(pos, el),
-        ref_normal=element_normals(ref, el), ref_side=ref_sides.max(axis=1),
-        jacobian=scaled_jacobian(pos, el))
+        area_error=area - ref_area, ref_area=ref_area,
+        worst_strain=(np.abs(sides - ref_sides) / np.maximum(ref_sides, 1e-300)).max(axis=1),
+        length=area / np.maximum(longest, 1e-300), aspect=_aspect(sides, longest, area, tri),
+        warpage=_warpage(pos, el), normal=normal, ref_normal=element_normals(ref, el),
+        ref_side=ref_sides.max(axis=1), jacobian=_jacobian(pos, el, tri, normal))
+
+
+def _aspect(sides, longest, area, tri):
+    """quality.aspect_ratio from the elements' sides, longest sides and areas."""
+    open_sides = sides.copy()
+    open_sides[tri, 3] = np.inf
+    shortest = open_sides.min(axis=1)
+    tri_altitude = 2.0 * area / np.maximum(longest, 1e-300)
+    quad_ratio = longest / np.maximum(shortest, 1e-300)
+    tri_ratio = longest / np.maximum(tri_altitude * 2.0 / np.sqrt(3.0), 1e-300)
+    return np.where(tri, tri_ratio, quad_ratio)
+
+
+def _jacobian(p, elements, tri, normal):
+    """quality.scaled_jacobian with the elements' normals given, each corner's nodes
+    gathered once."""
+    el = np.where(tri[:, None], np.stack([elements[:, 0], elements[:, 1], elements[:, 2],
+                                          elements[:, 2]], axis=1), elements)
+    corner = [p[el[:, k]] for k in range(4)]
+    first = p[el[:, 0]]
+    second = p[el[:, 1]]
+    out = np.full(len(elements), np.inf)
+    for k in range(4):
+        prev, cur, nxt = corner[(k - 1) % 4], corner[k], corner[(k + 1) % 4]
+        # a triangle's third node is repeated: its corner at node 2 closes to node 0, and
+        # the fourth corner is that one again
+        if k == 2:
+            nxt = np.where(tri[:, None], first, nxt)
+        if k == 3:
+            prev = np.where(tri[:, None], second, prev)
+            cur = np.where(tri[:, None], corner[2], cur)
+            nxt = np.where(tri[:, None], first, nxt)
+        u, v = nxt - cur, prev - cur
+        cross = np.einsum("ij,ij->i", np.cross(u, v), normal)
+        scale = np.linalg.norm(u, axis=1) * np.linalg.norm(v, axis=1)
+        value = cross / np.maximum(scale, 1e-300)
+        value = np.where(tri, value / np.sin(np.pi / 3), value)
+        out = np.minimum(out, value)
+    return np.minimum(out, 1.0)
 
 
 def _warpage(pos, el):
-    """Quad warpage (degrees), 0 where a split triangle is degenerate: a quad with three
-    nodes in a line is a sliver the aspect-ratio and length tests judge, and its split
-    normals are noise."""
-    warp = warpage_deg(pos, el)
-    quad = el[:, 3] >= 0
-    if quad.any():
-        q = el[quad]
-        c = pos[q]
-        areas = [np.linalg.norm(np.cross(c[:, (k + 1) % 4] - c[:, k], c[:, (k + 3) % 4] - c[:, k]),
-                                axis=1) for k in range(4)]
-        sides = np.linalg.norm(c - np.roll(c, -1, axis=1), axis=2).max(axis=1)
-        flat = np.min(areas, axis=0) < 1e-3 * sides ** 2
-        w = warp[quad]
-        w[flat] = 0.0
-        warp[quad] = w
+    """Quad warpage (degrees; quality.warpage_deg to the bit, worked out by coordinate),
+    0 where a split triangle is degenerate: a quad with three nodes in a line is a sliver
+    the aspect-ratio and length tests judge, and its split normals are noise."""
+    warp = np.zeros(len(el))
+    quad = np.flatnonzero(el[:, 3] >= 0)
+    if not len(quad):
+        return warp
+    q = el[quad]
+    # corner k's coordinates, as columns
+    c = [[np.take(pos[:, j], q[:, k]) for j in range(3)] for k in range(4)]
+
+    def minus(u, v):
+        return [u[0] - v[0], u[1] - v[1], u[2] - v[2]]
+
+    def cross(u, v):
+        return [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2],
+                u[0] * v[1] - u[1] * v[0]]
+
+    def norm(u):
+        return np.sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2])
+
+    def angle(n1, n2):
+        l1, l2 = np.maximum(norm(n1), 1e-300), np.maximum(norm(n2), 1e-300)
+        # einsum's sum of three products, as warpage_deg takes it (not left to right)
+        dot = np.einsum("ij,ij->i", np.stack([u / l1 for u in n1], axis=1),
+                        np.stack([u / l2 for u in n2], axis=1))
+        return np.degrees(np.arccos(np.clip(dot, -1.0, 1.0)))
+
+    a, b, cc, d = c
+    ba, ca, da = minus(b, a), minus(cc, a), minus(d, a)
+    w = np.maximum(angle(cross(ba, ca), cross(ca, da)),
+                   angle(cross(ba, da), cross(minus(cc, b), minus(d, b))))
+    side = [minus(c[(k + 1) % 4], c[k]) for k in range(4)]
+    corner_area = np.min([norm(cross(side[k], minus(c[(k + 3) % 4], c[k])))
+                          for k in range(4)], axis=0)
+    longest = np.max([norm(minus(c[k], c[(k + 1) % 4])) for k in range(4)], axis=0)
+    w[corner_area < 1e-3 * longest ** 2] = 0.0
+    warp[quad] = w
     return warp
 
 
