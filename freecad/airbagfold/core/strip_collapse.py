@@ -10,6 +10,7 @@ or end in triangles, else the quad where it stops would become a triangle.
 """
 import numpy as np
 
+from .topology import stable_argsort
 
 
 def _side_table(el, n_nodes):
@@ -23,7 +24,7 @@ def _side_table(el, n_nodes):
     key = np.minimum(c4, nxt) * np.int64(n_nodes) + np.maximum(c4, nxt)
     key[tri, 3] = -1
     flat = key.ravel()
-    order = np.argsort(flat, kind="stable")
+    order = stable_argsort(flat + 1)              # -1 (no side) first, as before
     k = flat[order]
     across = np.full(flat.shape, -1, dtype=np.int64)
     across_side = np.full(flat.shape, -1, dtype=np.int64)

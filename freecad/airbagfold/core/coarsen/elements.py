@@ -8,7 +8,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ..layered_mesh import kind_family
-from ..topology import directed_edges, node_elements
+from ..topology import directed_edges, stable_argsort
 
 
 @dataclass(frozen=True)
@@ -44,7 +44,14 @@ class NodeStars:
 
     @classmethod
     def of(cls, el, n_nodes):
-        return cls(*node_elements(el, n_nodes))
+        """topology.node_elements, sorted by radix (a merge pass asks for it each time)."""
+        rows = np.repeat(np.arange(len(el)), 4)
+        nodes = el.ravel()
+        ok = nodes >= 0
+        rows, nodes = rows[ok], nodes[ok]
+        start = np.zeros(n_nodes + 1, dtype=np.int64)
+        np.cumsum(np.bincount(nodes, minlength=n_nodes), out=start[1:])
+        return cls(start, rows[stable_argsort(nodes)])
 
     def rows(self, nodes, owner):
         """(owner, element) rows of the stars of nodes: every element at nodes[k], with
@@ -96,7 +103,7 @@ def bad_elements(el, n_nodes):
     lo, hi = np.minimum(pairs[:, 0], pairs[:, 1]), np.maximum(pairs[:, 0], pairs[:, 1])
     und = lo * np.int64(n_nodes) + hi
     # one sort: an edge is good when its run holds two half-edges running opposite ways
-    order = np.argsort(und, kind="stable")
+    order = stable_argsort(und)
     key = und[order]
     starts = np.flatnonzero(np.concatenate([[True], key[1:] != key[:-1]]))
     count = np.diff(np.append(starts, len(key)))

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..layered_mesh import KIND_RIM
-from ..topology import directed_edges
+from ..topology import directed_edges, stable_argsort
 from .elements import corner_nodes
 
 LINE_SIN = 1e-9                # two feature edges this close to a line are one straight line
@@ -40,7 +40,7 @@ def feature_lines(elements, group, n_nodes):
     lo, hi = np.minimum(pairs[:, 0], pairs[:, 1]), np.maximum(pairs[:, 0], pairs[:, 1])
     key = lo * np.int64(n_nodes) + hi
     # one sort, then reductions over its runs (ufunc.at is far slower)
-    order = np.argsort(key, kind="stable")
+    order = stable_argsort(key)
     sorted_key, sorted_group = key[order], group[owner[order]]
     starts = np.flatnonzero(np.concatenate([[True], sorted_key[1:] != sorted_key[:-1]]))
     uniq = sorted_key[starts]
@@ -54,7 +54,7 @@ def feature_lines(elements, group, n_nodes):
     valid = elements >= 0
     node = elements[valid]
     bit = np.broadcast_to((np.int64(1) << (group % 63))[:, None], elements.shape)[valid]
-    by_node = np.argsort(node, kind="stable")
+    by_node = stable_argsort(node)
     node, bit = node[by_node], bit[by_node]
     first = np.flatnonzero(np.concatenate([[True], node[1:] != node[:-1]]))
     bits = np.zeros(n_nodes, dtype=np.int64)
@@ -78,7 +78,7 @@ def movable_nodes(work, frozen):
     ends = np.concatenate([np.stack([keys // n, keys % n], axis=1),
                            np.stack([keys % n, keys // n], axis=1)])
     ends = ends[degree[ends[:, 0]] == 2]
-    ends = ends[np.argsort(ends[:, 0], kind="stable")]
+    ends = ends[stable_argsort(ends[:, 0])]
     a, u, w = ends[0::2, 0], ends[0::2, 1], ends[1::2, 1]
 
     def straight(x):

@@ -6,6 +6,7 @@ import numpy as np
 
 from ..layered_mesh import is_bend, kind_family
 from ..quality import aspect_ratio, warpage_deg
+from ..topology import stable_argsort
 from .spec import BEND_ASPECT, MAX_ASPECT, MAX_WARPAGE
 
 
@@ -26,7 +27,7 @@ def join_triangles(work, tolerance):
     owner = np.tile(np.arange(len(tri)), 3)
     lo, hi = sides.min(axis=1), sides.max(axis=1)
     key = lo * np.int64(n_nodes) + hi
-    order = np.argsort(key, kind="stable")
+    order = stable_argsort(key)
     k = key[order]
     same = np.flatnonzero(k[1:] == k[:-1])
     if not len(same):

@@ -12,7 +12,7 @@ from scipy.sparse.csgraph import connected_components
 from ..errors import AirbagFoldError
 from ..geometry import element_normals, element_vector_areas
 from ..layered_mesh import KIND_RIM, kind_family
-from ..topology import directed_edges, edge_incidence
+from ..topology import directed_edges, edge_incidence, stable_argsort
 
 FACET_ANGLE_DEG = 1e-3      # elements joined across an edge this flat are one facet
 PLANE_TOL = 1e-4            # mm, a facet's nodes lie this close to its plane
@@ -30,7 +30,7 @@ def twin_half_edges(elements, n_nodes):
     count = np.bincount(inverse, minlength=len(a))
     if count.max(initial=0) > 2:
         raise AirbagFoldError("the mesh to re-mesh has edges shared by more than two elements")
-    order = np.argsort(inverse, kind="stable")
+    order = stable_argsort(inverse)
     first = np.zeros(len(a) + 1, dtype=np.int64)
     np.cumsum(count, out=first[1:])
     two = first[np.flatnonzero(count == 2)]

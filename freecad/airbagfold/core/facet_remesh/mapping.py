@@ -8,6 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
+from ..topology import stable_argsort
 from .geo import SheetBlocks
 
 
@@ -77,7 +78,7 @@ def _facet_positions(mesh, facet, ref3, of):
     that holds it, or extrapolated from the one it is least outside of."""
     el = mesh.elements
     out = np.zeros((len(ref3), 3))
-    by_facet = np.argsort(facet, kind="stable")     # each facet's elements, a slice each
+    by_facet = stable_argsort(facet + 1)            # each facet's elements, a slice each
     bounds = np.searchsorted(facet[by_facet], np.arange(int(facet.max()) + 2))
     for f in np.unique(of):
         rows = el[by_facet[bounds[f]:bounds[f + 1]]]
