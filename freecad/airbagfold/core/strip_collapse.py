@@ -47,17 +47,19 @@ def strip_rings(pos, ref, el, short, is_sliver, frozen, start_side=None):
     quad = el[:, 3] >= 0
     # a side whose key its element has twice (degenerate) cannot carry a ring
     repeated = (key[:, :, None] == key[:, None, :]).sum(axis=2) != 1
-    # the walk reads single entries: Python lists are much faster at that than arrays
-    short_side = (ref_len <= short).tolist()
-    across_l, across_side_l = across.tolist(), across_side.tolist()
-    triangle, repeated = (~quad).tolist(), repeated.tolist()
-    first_short = np.argmin(ref_len, axis=1).tolist()
-    used_el = [False] * len(el)
+    # the walk reads single entries: Python lists are much faster at that than arrays,
+    # and it visits few elements, so each row becomes lists when first read
+    short_side = _LazyRows(ref_len <= short)
+    across_l, across_side_l = _LazyRows(across), _LazyRows(across_side)
+    repeated = _LazyRows(repeated)
+    triangle = ~quad
+    first_short = np.argmin(ref_len, axis=1)
+    used_el = set()
     rings = []
     for start in np.flatnonzero(is_sliver & quad).tolist():
-        if used_el[start]:
+        if start in used_el:
             continue
-        k0 = first_short[start]
+        k0 = int(first_short[start])
         if start_side is not None and start_side[start] >= 0:
             k0 = int(start_side[start])
             if not short_side[start][k0]:
@@ -82,7 +84,7 @@ def strip_rings(pos, ref, el, short, is_sliver, frozen, start_side=None):
                     ok = False
                     break
                 opp = (side + 2) % 4
-                if not short_side[other][opp] or used_el[other]:
+                if not short_side[other][opp] or other in used_el:
                     ends.append("long")
                     break
                 chain.append(other)
@@ -95,9 +97,21 @@ def strip_rings(pos, ref, el, short, is_sliver, frozen, start_side=None):
         if not ok or any(end in ("open", "long") for end in ends):
             continue
         rings.append((chain, k0))
-        for e in chain:
-            used_el[e] = True
+        used_el.update(chain)
     return rings, c4
+
+
+class _LazyRows:
+    """Rows of an (m, k) array as Python lists, each converted when first read."""
+
+    def __init__(self, array):
+        self.array, self.rows = array, {}
+
+    def __getitem__(self, e):
+        row = self.rows.get(e)
+        if row is None:
+            row = self.rows[e] = self.array[e].tolist()
+        return row
 
 
 def ring_merges(el, c4, chain, k0, keep_side):

@@ -43,12 +43,13 @@ class NodeStars:
     element: np.ndarray
 
     @classmethod
-    def of(cls, el, n_nodes):
-        """topology.node_elements, sorted by radix (a merge pass asks for it each time)."""
-        rows = np.repeat(np.arange(len(el)), 4)
-        nodes = el.ravel()
+    def of(cls, el, n_nodes, rows=None):
+        """topology.node_elements, sorted by radix; with `rows` (increasing element ids),
+        of those elements only: the stars of the nodes they hold all of are whole."""
+        ids = np.arange(len(el)) if rows is None else rows
+        nodes = el[ids].ravel()
         ok = nodes >= 0
-        rows, nodes = rows[ok], nodes[ok]
+        rows, nodes = np.repeat(ids, 4)[ok], nodes[ok]
         start = np.zeros(n_nodes + 1, dtype=np.int64)
         np.cumsum(np.bincount(nodes, minlength=n_nodes), out=start[1:])
         return cls(start, rows[stable_argsort(nodes)])
@@ -96,9 +97,25 @@ def shrink_rows(el4):
     return out, keep
 
 
-def bad_elements(el, n_nodes):
+def touching(el, nodes):
+    """Ids of the elements holding a node of the mask `nodes`, in increasing order."""
+    return np.flatnonzero(nodes[corner_nodes(el)].any(axis=1))
+
+
+def bad_elements(el, n_nodes, near=None):
     """Elements touching an edge that is not shared by exactly two elements in opposite
-    directions."""
+    directions.  With `near` (a node mask), only the edges at those nodes are judged,
+    from the elements holding them: what a change within the stars of `near` can have
+    broken in a mesh that was whole."""
+    if near is not None:
+        rows = touching(el, near)
+        bad = np.zeros(len(el), dtype=bool)
+        bad[rows[_bad_rows(el[rows], n_nodes, near)]] = True
+        return bad
+    return _bad_rows(el, n_nodes)
+
+
+def _bad_rows(el, n_nodes, near=None):
     pairs, owner = directed_edges(el)
     lo, hi = np.minimum(pairs[:, 0], pairs[:, 1]), np.maximum(pairs[:, 0], pairs[:, 1])
     und = lo * np.int64(n_nodes) + hi
@@ -112,6 +129,9 @@ def bad_elements(el, n_nodes):
     good_run = count == 2
     pair_start = starts[good_run]
     good_run[good_run] = tail[pair_start] != tail[pair_start + 1]
+    wrong = ~good_run[run]
+    if near is not None:        # an edge away from `near` may have users outside el
+        wrong &= near[pairs[order, 0]] | near[pairs[order, 1]]
     bad = np.zeros(len(el), dtype=bool)
-    bad[owner[order[~good_run[run]]]] = True
+    bad[owner[order[wrong]]] = True
     return bad

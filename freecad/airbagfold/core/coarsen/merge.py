@@ -12,7 +12,8 @@ import numpy as np
 from ..intersect import closest_points_on_triangles
 from ..layered_mesh import is_bend
 from ..quality import aspect_ratio, characteristic_length
-from .elements import NodeStars, bad_elements, corner_nodes, cyclic_nodes, shrink_rows
+from .elements import (NodeStars, bad_elements, corner_nodes, cyclic_nodes, shrink_rows,
+                       touching)
 from .features import feature_lines
 from .metrics import element_metrics, per_candidate
 from .spec import (BEND_ASPECT, CANDIDATE_FACTOR, MAX_ASPECT, MAX_SIDE_FACTOR, MAX_WARPAGE,
@@ -41,8 +42,10 @@ def merge_passes(work, spec, frozen, dirty, settle):
     changed (the nodes of the changed stars and the ring around them).  Returns the
     merged mesh, passes made and the nodes still to test."""
     tail = max(20, TAIL_FRACTION * work.n_nodes)
+    # a pass keeps a whole mesh whole, so it need only judge the edges it changed
+    whole = not bad_elements(work.elements, work.n_nodes).any()
     for passes in range(1, MAX_PASSES + 1):
-        work, touched = merge_pass(work, spec, frozen | ~dirty)
+        work, touched = merge_pass(work, spec, frozen | ~dirty, whole)
         if not touched.any():
             return work, passes, touched
         ring = touched[corner_nodes(work.elements)].any(axis=1)
@@ -53,16 +56,22 @@ def merge_passes(work, spec, frozen, dirty, settle):
     return work, passes, dirty
 
 
-def merge_pass(work, spec, skip):
+def merge_pass(work, spec, skip, whole=False):
     """One pass of independent merges of the nodes not in skip; returns the merged mesh
-    and the nodes whose neighbourhood changed."""
+    and the nodes whose neighbourhood changed.  `whole`: the mesh is closed and
+    consistently oriented (bad_elements finds nothing)."""
     el, n_nodes = work.elements, work.n_nodes
     none = np.zeros(n_nodes, dtype=bool)
     cand = _candidates(work, spec, skip)
     if not len(cand):
         return work, none
-    trial = check_merges(work, cand, NodeStars.of(el, n_nodes),
-                         feature_lines(el, work.groups(), n_nodes), spec)
+    # the candidates' stars and feature lines from the elements at their nodes alone:
+    # whole for those nodes, and a pass's few candidates need no more of a large mesh
+    at = np.zeros(n_nodes, dtype=bool)
+    at[cand.ravel()] = True
+    near = touching(el, at)
+    trial = check_merges(work, cand, NodeStars.of(el, n_nodes, near),
+                         feature_lines(el[near], work.groups()[near], n_nodes), spec)
     ok = np.logical_and.reduce(list(trial.tests.values()))
     ci, nodes_of_star = trial.candidate, trial.star_nodes
     win = _independent(ok, ci, nodes_of_star, n_nodes)
@@ -78,10 +87,10 @@ def merge_pass(work, spec, skip):
         keep[changed[~trial.alive[rows]]] = False
         out[changed[trial.alive[rows]]] = trial.new_elements[rows & trial.alive]
         out = out[keep]
-        bad = bad_elements(out, n_nodes)
+        touched = np.zeros(n_nodes, dtype=bool)
+        touched[nodes_of_star[rows].ravel()] = True
+        bad = bad_elements(out, n_nodes, near=touched if whole else None)
         if not bad.any():
-            touched = np.zeros(n_nodes, dtype=bool)
-            touched[nodes_of_star[rows].ravel()] = True
             return work.with_elements(out, work.part[keep], work.kind[keep]), touched
         bad_nodes = np.zeros(n_nodes, dtype=bool)
         corners = out[bad]
