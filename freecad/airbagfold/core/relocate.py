@@ -113,8 +113,8 @@ def relocate(pos, ref, el, movable, line, short, source, passes=6):
     moved = np.zeros(n, dtype=bool)
     start, star = node_elements(el, n)
     el4 = np.where(el >= 0, el, el[:, :1])
+    cl = characteristic_length(pos, el)
     for _ in range(passes):
-        cl = characteristic_length(pos, el)
         needy = np.zeros(n, dtype=bool)
         needy[el4[cl < short].ravel()] = True
         cand = np.flatnonzero(needy & movable)
@@ -160,8 +160,8 @@ def relocate(pos, ref, el, movable, line, short, source, passes=6):
         rank = np.empty(k)
         rank[np.lexsort((cand, old_cl))] = np.arange(k)
         prio[cand[ok]] = rank[ok]
-        el_min = prio[el4].min(axis=1)
-        win = ok & (_reduce(el_min[e] != prio[cand][ci], ci, k, np.maximum, 0.0) == 0)
+        el_min = prio[el4[e]].min(axis=1)
+        win = ok & (_reduce(el_min != prio[cand][ci], ci, k, np.maximum, 0.0) == 0)
         if not win.any():
             break
         # the centroid of the star's other nodes, pulled into the plane or onto the line
@@ -214,4 +214,7 @@ def relocate(pos, ref, el, movable, line, short, source, passes=6):
         pos[cand[go]] = target[go]
         ref[cand[go]] = new_ref
         moved[cand[go]] = True
+        # only the stars of the moved nodes change their lengths
+        now = np.unique(e[np.isin(ci, go)])
+        cl[now] = characteristic_length(pos, el[now])
     return pos, ref, moved
