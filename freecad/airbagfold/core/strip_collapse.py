@@ -13,27 +13,36 @@ import numpy as np
 from .topology import stable_argsort
 
 
-def _side_table(el, n_nodes):
-    """Cyclic nodes (a triangle's first node repeated as its fourth), the undirected key of
-    every side (-1 for a triangle's missing fourth), the element across every side (-1 if
-    none) and that side's place in the element across, as (m, 4) arrays."""
+def _sides(el, n_nodes):
+    """Cyclic nodes (a triangle's first node repeated as its fourth), the next node of
+    every side and the undirected key of every side (-1 for a triangle's missing
+    fourth), as (m, 4) arrays."""
     c4 = np.where(el[:, 3:4] >= 0, el, np.concatenate([el[:, :3], el[:, :1]], axis=1))
     nxt = np.roll(c4, -1, axis=1)
     tri = el[:, 3] < 0
     nxt[tri, 2] = el[tri, 0]
     key = np.minimum(c4, nxt) * np.int64(n_nodes) + np.maximum(c4, nxt)
     key[tri, 3] = -1
-    flat = key.ravel()
-    order = stable_argsort(flat + 1)              # -1 (no side) first, as before
+    return c4, nxt, key
+
+
+def _across(key, rows):
+    """The element across every side (-1 if none) and that side's place in the element
+    across, as (m, 4) arrays, found among the elements `rows` (increasing ids; elsewhere
+    -1): right for every element whose neighbours are all in rows."""
+    flat = key[rows].ravel()
+    order = stable_argsort(flat + 1)              # -1 (no side) first
     k = flat[order]
-    across = np.full(flat.shape, -1, dtype=np.int64)
-    across_side = np.full(flat.shape, -1, dtype=np.int64)
+    # each entry's place in the (m, 4) table
+    place = (rows[:, None] * 4 + np.arange(4)).ravel()[order]
+    across = np.full(key.size, -1, dtype=np.int64)
+    across_side = np.full(key.size, -1, dtype=np.int64)
     pair = np.flatnonzero((k[1:] == k[:-1]) & (k[1:] >= 0))
-    across[order[pair]] = order[pair + 1] // 4
-    across[order[pair + 1]] = order[pair] // 4
-    across_side[order[pair]] = order[pair + 1] % 4
-    across_side[order[pair + 1]] = order[pair] % 4
-    return c4, nxt, key, across.reshape(key.shape), across_side.reshape(key.shape)
+    across[place[pair]] = place[pair + 1] // 4
+    across[place[pair + 1]] = place[pair] // 4
+    across_side[place[pair]] = place[pair + 1] % 4
+    across_side[place[pair + 1]] = place[pair] % 4
+    return across.reshape(key.shape), across_side.reshape(key.shape)
 
 
 def strip_rings(pos, ref, el, short, is_sliver, frozen, start_side=None):
@@ -42,8 +51,13 @@ def strip_rings(pos, ref, el, short, is_sliver, frozen, start_side=None):
     worth collapsing; start_side: per element, the side of a start quad to collapse (-1:
     its shortest)."""
     n = len(pos)
-    c4, nxt, key, across, across_side = _side_table(el, n)
+    c4, nxt, key = _sides(el, n)
     ref_len = np.linalg.norm(ref[nxt] - ref[c4], axis=2)
+    # a ring walks from elements with a short side only: their neighbours are among the
+    # elements at their nodes
+    node = np.zeros(n, dtype=bool)
+    node[c4[(ref_len <= short).any(axis=1)].ravel()] = True
+    across, across_side = _across(key, np.flatnonzero(node[c4].any(axis=1)))
     quad = el[:, 3] >= 0
     # a side whose key its element has twice (degenerate) cannot carry a ring
     repeated = (key[:, :, None] == key[:, None, :]).sum(axis=2) != 1

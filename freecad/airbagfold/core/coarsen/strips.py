@@ -12,7 +12,8 @@ import numpy as np
 from ..layered_mesh import KIND_RIM, PART_BOTTOM, PART_TOP
 from ..quality import aspect_ratio, characteristic_length
 from ..strip_collapse import ring_merges, strip_rings
-from .elements import NodeStars, bad_elements, corner_nodes, cyclic_nodes, shrink_rows
+from .elements import (NodeStars, bad_elements, corner_nodes, cyclic_nodes, shrink_rows,
+                       touching)
 from .features import feature_lines
 from .metrics import element_metrics, per_candidate
 from .spec import (MAX_ASPECT, MAX_SIDE_FACTOR, MAX_WARPAGE, METRIC_RTOL, MIN_JACOBIAN,
@@ -79,14 +80,18 @@ def _passing(work, collapses, rings, rim_side, spec, frozen):
     rem, kept, owner = collapses.removed, collapses.kept, collapses.owner
     n_cand = len(collapses.ring)
     bad = np.zeros(n_cand, dtype=bool)
-    lines = feature_lines(el, work.groups(), n)
+    # stars and feature lines from the elements at the collapses' nodes: whole for those
+    at = np.zeros(n, dtype=bool)
+    at[rem], at[kept] = True, True
+    near = touching(el, at)
+    lines = feature_lines(el[near], work.groups()[near], n)
     np.logical_or.at(bad, owner, ~lines.allow(rem, kept) | frozen[rem])
     lookup = owner * np.int64(n) + rem
     chain_key = owner * np.int64(n) + kept
     order = np.argsort(lookup)
     lookup, kept_sorted = lookup[order], kept[order]
     np.logical_or.at(bad, owner, np.isin(chain_key, lookup))     # a kept node removed
-    ci, e = NodeStars.of(el, n).rows(rem, owner)
+    ci, e = NodeStars.of(el, n, near).rows(rem, owner)
     pair = np.unique(ci * np.int64(len(el)) + e)
     ci, e = pair // len(el), pair % len(el)
     old = cyclic_nodes(el[e])
