@@ -13,7 +13,7 @@ from ..layered_mesh import LayeredMesh
 from ..fidelity import SHARE_LEVELS
 from ..geometry import element_side_strains
 from ..quality import characteristic_length
-from .facets import PLANE_TOL, facet_borders, planar_facets, refined_regions
+from .facets import PLANE_TOL, facet_borders, planar_facets, refined_regions, twin_half_edges
 from .geo import facet_blocks
 from .mapping import SheetJob, mapped_back
 from .pieces import chain_pieces, settled_pieces
@@ -43,13 +43,15 @@ class FacetRemesh:
     mesh: LayeredMesh
     size: float
     meshes: FacetMeshes
+    twins: tuple                # the mesh's facets.twin_half_edges
     free: set = field(default_factory=set)    # facets that failed as strips: meshed freely
     settled: dict = field(default_factory=dict)   # chain (its nodes) -> pieces
+    memo: dict = field(default_factory=dict)      # the sheets' (sheet.Sheet.memo)
 
     def run_pass(self, facet):
         """One re-mesh of the facets (`facet`: the facet of each element, -1 kept)."""
         mesh = self.mesh
-        borders = facet_borders(mesh, facet)
+        borders = facet_borders(mesh, facet, self.twins)
         info = {"facets": borders.count, "strips": 0, "strip_facets": set()}
         fixed = np.zeros(mesh.n_nodes, dtype=bool)
         kept_rows = mesh.elements[borders.kept]
@@ -64,7 +66,7 @@ class FacetRemesh:
             outer = {(min(a, b), max(a, b))
                      for a, b in borders.half_edges[sel & (borders.across < 0)].tolist()}
             sheet = Sheet(mesh.reference[:, :2], fixed, borders.half_edges[sel],
-                          borders.facet_of_half[sel], outer)
+                          borders.facet_of_half[sel], outer, self.memo)
             if sheet.pinched:
                 return PassResult(None, np.asarray(sheet.pinched), info)
             cut = chain_pieces(sheet, self.size, self.free, self.settled)
@@ -80,7 +82,8 @@ class FacetRemesh:
             joined.append(joined_meshes(meshed[done:done + count], list(sh.blocks.blocks),
                                         sh.blocks))
             done += count
-        remeshed, failed = checked(mesh, borders, mapped_back(mesh, facet, sheets, joined))
+        remeshed, failed = checked(mesh, borders,
+                                   mapped_back(mesh, facet, sheets, joined, self.memo))
         if len(failed):
             return PassResult(None, failed, info)
         return PassResult(self._assembled(borders, remeshed, info), [], info)
@@ -122,8 +125,9 @@ def remesh_facets(mesh, size, mesh_scripts, short=SHORT_FACTOR, progress=None):
         raise AirbagFoldError(f"target element size must be greater than 0 mm, got {size}")
     length = characteristic_length(mesh.positions, mesh.elements)
     strain = np.abs(element_side_strains(mesh.positions, mesh.reference, mesh.elements))
-    facet = refined_regions(mesh, planar_facets(mesh), length < short * size,
-                            strain.max(axis=1) > 0.01 * SHARE_LEVELS[0], size)
+    twins = twin_half_edges(mesh.elements, mesh.n_nodes)      # the same for every pass
+    facet = refined_regions(mesh, planar_facets(mesh, twins), length < short * size,
+                            strain.max(axis=1) > 0.01 * SHARE_LEVELS[0], size, twins)
     if not (facet >= 0).any():
         return mesh.copy(), {"facets": 0, "strips": 0, "attempts": 0,
                              "input_node": np.arange(mesh.n_nodes),
@@ -131,7 +135,7 @@ def remesh_facets(mesh, size, mesh_scripts, short=SHORT_FACTOR, progress=None):
                              "elements_after": mesh.n_elements}
     member = facet >= 0
     facet[member] = np.unique(facet[member], return_inverse=True)[1]
-    remesh = FacetRemesh(mesh, size, FacetMeshes(mesh_scripts, SCRIPT_ELEMENTS))
+    remesh = FacetRemesh(mesh, size, FacetMeshes(mesh_scripts, SCRIPT_ELEMENTS), twins)
     n_facets = int(facet.max()) + 1
     for attempt in range(1, MAX_ATTEMPTS + 1):
         if progress:

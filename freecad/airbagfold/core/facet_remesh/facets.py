@@ -37,10 +37,11 @@ def twin_half_edges(elements, n_nodes):
     return pairs, owner, order[two], order[two + 1]
 
 
-def planar_facets(mesh):
-    """Facet id per element (-1: not in a planar facet of two or more elements)."""
+def planar_facets(mesh, twins=None):
+    """Facet id per element (-1: not in a planar facet of two or more elements); `twins`:
+    the mesh's twin_half_edges, if known."""
     el = mesh.elements
-    _, owner, h1, h2 = twin_half_edges(el, mesh.n_nodes)
+    _, owner, h1, h2 = twins or twin_half_edges(el, mesh.n_nodes)
     e1, e2 = owner[h1], owner[h2]
     normal = element_normals(mesh.positions, el)
     flat = np.einsum("ij,ij->i", normal[e1], normal[e2]) >= np.cos(np.radians(FACET_ANGLE_DEG))
@@ -80,7 +81,7 @@ def ringed(mesh, mask, rings):
     return mask
 
 
-def refined_regions(mesh, facet, short, strained, size):
+def refined_regions(mesh, facet, short, strained, size, twins=None):
     """Facet ids per element (-1: kept) of the refined regions: the elements of refined
     planar facets (`facet`, holding a `short` element) within SHORT_RINGS of a short one
     or beyond STRAINED_RINGS of a `strained` one (its strain over the fidelity share's
@@ -88,28 +89,29 @@ def refined_regions(mesh, facet, short, strained, size):
     its own.  Strained fabric away from the refinement keeps its mesh: elements of the
     target size made across it would carry its strain over more fabric.  So does a piece
     that would have more than LARGEST_SURFACE elements of `size` mm, away from the short
-    ones: Blossom's time grows much faster than a surface's elements."""
+    ones: Blossom's time grows much faster than a surface's elements.  `twins`: the
+    mesh's twin_half_edges, if known."""
     refined = np.zeros(max(int(facet.max()), 0) + 1, dtype=bool)
     refined[facet[short & (facet >= 0)]] = True
     in_refined = (facet >= 0) & refined[np.maximum(facet, 0)]
     near = ringed(mesh, short & (facet >= 0), SHORT_RINGS)
     wanted = in_refined & (near | ~ringed(mesh, strained, STRAINED_RINGS))
-    label = _pieces(mesh, np.where(wanted, facet, -1))
+    label = _pieces(mesh, np.where(wanted, facet, -1), twins)
     if not (label >= 0).any():
         return label
     area = np.abs(element_vector_areas(mesh.reference, mesh.elements)[:, 2])
     expected = np.bincount(label[label >= 0], weights=area[label >= 0]) / size ** 2
     large = (label >= 0) & (expected[np.maximum(label, 0)] > LARGEST_SURFACE)
     if large.any():
-        label = _pieces(mesh, np.where(wanted & (near | ~large), facet, -1))
+        label = _pieces(mesh, np.where(wanted & (near | ~large), facet, -1), twins)
     return label
 
 
-def _pieces(mesh, label):
+def _pieces(mesh, label, twins=None):
     """The connected pieces (across shared sides) of the elements of each label, those of
     two or more elements numbered from 0, -1 elsewhere."""
     el = mesh.elements
-    _, owner, h1, h2 = twin_half_edges(el, mesh.n_nodes)
+    _, owner, h1, h2 = twins or twin_half_edges(el, mesh.n_nodes)
     e1, e2 = owner[h1], owner[h2]
     join = (label[e1] == label[e2]) & (label[e1] >= 0)
     m = len(el)
@@ -137,12 +139,13 @@ class FacetBorders:
                                 # elements have in the reference plane
 
 
-def facet_borders(mesh, facet):
-    """The FacetBorders of facet ids per element (-1: kept)."""
+def facet_borders(mesh, facet, twins=None):
+    """The FacetBorders of facet ids per element (-1: kept); `twins`: the mesh's
+    twin_half_edges, if known (every pass of a re-mesh has the same)."""
     el = mesh.elements
     n_facets = int(facet.max() + 1)
     kept = facet < 0
-    pairs, owner, h1, h2 = twin_half_edges(el, mesh.n_nodes)
+    pairs, owner, h1, h2 = twins or twin_half_edges(el, mesh.n_nodes)
     other = np.full(len(pairs), -2, dtype=np.int64)
     other[h1], other[h2] = facet[owner[h2]], facet[owner[h1]]
     mine = facet[owner]

@@ -28,13 +28,15 @@ class RemeshedFacets:
     facet: np.ndarray           # (m,) the facet of each
 
 
-def mapped_back(mesh, facet, sheets, joined):
+def mapped_back(mesh, facet, sheets, joined, memo=None):
     """The RemeshedFacets of the sheets (SheetJob each) and their joined meshes (SheetMesh
-    each); `facet` the facet of each input element."""
+    each); `facet` the facet of each input element.  `memo` (a dict kept across the
+    passes of a re-mesh) keeps each facet's new positions by their reference points."""
+    memo = {} if memo is None else memo
     new_pos, new_ref, new_el, new_facet = [], [], [], []
     n_next = mesh.n_nodes
     for sheet, sheet_mesh in zip(sheets, joined):
-        pos3, ref3, rows = _mapped_sheet(mesh, facet, sheet, sheet_mesh, n_next)
+        pos3, ref3, rows = _mapped_sheet(mesh, facet, sheet, sheet_mesh, n_next, memo)
         n_next += len(ref3)
         new_pos.append(pos3)
         new_ref.append(ref3)
@@ -46,7 +48,7 @@ def mapped_back(mesh, facet, sheets, joined):
                           np.vstack([mesh.reference] + new_ref), made, made_facet)
 
 
-def _mapped_sheet(mesh, facet, sheet, sheet_mesh, n_next):
+def _mapped_sheet(mesh, facet, sheet, sheet_mesh, n_next, memo):
     """One sheet's new nodes (positions, references; numbered from n_next on) and its
     elements in bag numbering."""
     point_xy, node_of_point = sheet.blocks.point_xy, sheet.blocks.node_of_point
@@ -68,11 +70,11 @@ def _mapped_sheet(mesh, facet, sheet, sheet_mesh, n_next):
     node_facet = np.full(len(index), -1, dtype=np.int64)
     flat_rows, flat_surface = rows.ravel()[::-1], np.repeat(surface, 4)[::-1]
     node_facet[flat_rows[flat_rows >= 0]] = flat_surface[flat_rows >= 0]
-    pos3 = _facet_positions(mesh, facet, ref3, node_facet[fresh_ids])
+    pos3 = _facet_positions(mesh, facet, ref3, node_facet[fresh_ids], memo)
     return pos3, ref3, np.where(rows >= 0, index[np.maximum(rows, 0)], -1)
 
 
-def _facet_positions(mesh, facet, ref3, of):
+def _facet_positions(mesh, facet, ref3, of, memo):
     """Positions of reference points, each by the piecewise affine map of the input
     elements of its facet `of` (quads split along 0-2): interpolated in the triangle
     that holds it, or extrapolated from the one it is least outside of."""
@@ -80,13 +82,18 @@ def _facet_positions(mesh, facet, ref3, of):
     out = np.zeros((len(ref3), 3))
     by_facet = stable_argsort(facet + 1)            # each facet's elements, a slice each
     bounds = np.searchsorted(facet[by_facet], np.arange(int(facet.max()) + 2))
-    for f in np.unique(of):
+    for f in np.unique(of).tolist():
+        pick = np.flatnonzero(of == f)
+        p = ref3[pick, :2]
+        # a facet's elements are the same in every pass: so are the images of its points
+        key = (f, p.tobytes())
+        if key in memo:
+            out[pick] = memo[key]
+            continue
         rows = el[by_facet[bounds[f]:bounds[f + 1]]]
         tri = rows[:, 3] < 0
         corners = np.concatenate([rows[:, :3], rows[~tri][:, [0, 2, 3]]])
         a, b, c = (mesh.reference[corners[:, k], :2] for k in range(3))
-        pick = np.flatnonzero(of == f)
-        p = ref3[pick, :2]
         near = min(8, len(corners))
         _, cand = cKDTree((a + b + c) / 3).query(p, k=near)
         cand = cand.reshape(len(p), near)
@@ -99,5 +106,5 @@ def _facet_positions(mesh, facet, ref3, of):
         best = np.argmax(w.min(axis=-1), axis=1)
         t = corners[cand[np.arange(len(p)), best]]
         wt = w[np.arange(len(p)), best]
-        out[pick] = np.einsum("ij,ijk->ik", wt, mesh.positions[t])
+        out[pick] = memo[key] = np.einsum("ij,ijk->ik", wt, mesh.positions[t])
     return out

@@ -38,11 +38,15 @@ class Sheet:
     (node id runs from corner to corner along facet boundaries) and, per facet, its loops
     as lists of signed chains."""
 
-    def __init__(self, xy, fixed, half_edges, facet_of_half_edge, outer):
+    def __init__(self, xy, fixed, half_edges, facet_of_half_edge, outer, memo=None):
         self.xy = xy
         self.outer = outer            # undirected edges with no facet on their far side
         self.chains = []              # node id sequences, corner to corner
         self.surfaces = {}            # facet -> list of loops, each a list of signed chains
+        # what depends on a chain's nodes alone, kept across the passes of a re-mesh
+        # (xy is the same): its straight cuts, its points for a count of pieces
+        self.memo = {} if memo is None else memo
+        self._areas = {}
         self._build(fixed, half_edges, facet_of_half_edge)
 
     def _build(self, fixed, half_edges, facet):
@@ -58,7 +62,9 @@ class Sheet:
             while chain[-1] not in corner:
                 a, b = neighbours[chain[-1]]
                 chain.append(b if a == chain[-2] else a)
-            cuts = _straight_pieces(self.xy, chain)
+            cuts = self.memo.get(("cuts", tuple(chain)))
+            if cuts is None:
+                cuts = self.memo[("cuts", tuple(chain))] = _straight_pieces(self.xy, chain)
             for i, j in zip(cuts[:-1], cuts[1:]):
                 piece = chain[i:j + 1]
                 corner.update((piece[0], piece[-1]))
@@ -128,6 +134,13 @@ class Sheet:
         chain = self.chains[abs(cid) - 1]
         if pieces == 1:
             return self.xy[[chain[0], chain[-1]]]
+        key = ("points", tuple(chain), pieces)
+        known = self.memo.get(key)
+        if known is None:
+            known = self.memo[key] = self._chain_points(chain, pieces)
+        return known
+
+    def _chain_points(self, chain, pieces):
         p = self.xy[chain]
         run = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(p, axis=0).T))])
         at = np.linspace(0.0, run[-1], pieces + 1)
@@ -146,5 +159,9 @@ class Sheet:
 
     def loop_area(self, loop):
         """A loop's signed area in the reference plane (positive anticlockwise)."""
-        p = self.xy[self.loop_nodes(loop)]
-        return 0.5 * float(np.sum(p[:, 0] * np.roll(p[:, 1], -1) - np.roll(p[:, 0], -1) * p[:, 1]))
+        key = tuple(loop)
+        if key not in self._areas:
+            p = self.xy[self.loop_nodes(loop)]
+            self._areas[key] = 0.5 * float(np.sum(p[:, 0] * np.roll(p[:, 1], -1)
+                                                  - np.roll(p[:, 0], -1) * p[:, 1]))
+        return self._areas[key]
