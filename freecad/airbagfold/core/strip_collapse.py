@@ -61,24 +61,24 @@ def strip_rings(pos, ref, el, short, is_sliver, frozen, start_side=None):
     quad = el[:, 3] >= 0
     # a side whose key its element has twice (degenerate) cannot carry a ring
     repeated = (key[:, :, None] == key[:, None, :]).sum(axis=2) != 1
-    # the walk reads single entries: Python lists are much faster at that than arrays,
-    # and it visits few elements, so each row becomes lists when first read
-    short_side = _LazyRows(ref_len <= short)
-    across_l, across_side_l = _LazyRows(across), _LazyRows(across_side)
-    repeated = _LazyRows(repeated)
-    triangle = ~quad
+    # the walk reads single entries: flat Python lists are much faster at that than
+    # arrays (entry 4 e + k: side k of element e; across: 4 x the element across + its side)
+    short_side = (ref_len <= short).ravel().tolist()
+    across_f = np.where(across >= 0, 4 * across + across_side, -1).ravel().tolist()
+    repeated = repeated.ravel().tolist()
+    triangle = (~quad).tolist()
     first_short = np.argmin(ref_len, axis=1)
-    used_el = set()
+    used_el = [False] * len(el)
     rings = []
     for start in np.flatnonzero(is_sliver & quad).tolist():
-        if start in used_el:
+        if used_el[start]:
             continue
         k0 = int(first_short[start])
         if start_side is not None and start_side[start] >= 0:
             k0 = int(start_side[start])
-            if not short_side[start][k0]:
+            if not short_side[4 * start + k0]:
                 continue
-        if not short_side[start][(k0 + 2) % 4]:
+        if not short_side[4 * start + (k0 + 2) % 4]:
             continue
         # walk both ways from the start quad's short side pair
         chain, ok = [start], True
@@ -86,19 +86,20 @@ def strip_rings(pos, ref, el, short, is_sliver, frozen, start_side=None):
         for first_side in (k0, (k0 + 2) % 4):
             e, k = start, first_side
             while True:
-                other = across_l[e][k]
+                there = across_f[4 * e + k]
+                other = there >> 2 if there >= 0 else -1
                 if other < 0 or other == start:
                     ends.append("closed" if other == start else "open")
                     break
                 if triangle[other]:
                     ends.append(("triangle", other))
                     break
-                side = across_side_l[e][k]
-                if repeated[other][side]:
+                side = there & 3
+                if repeated[there]:
                     ok = False
                     break
                 opp = (side + 2) % 4
-                if not short_side[other][opp] or other in used_el:
+                if not short_side[4 * other + opp] or used_el[other]:
                     ends.append("long")
                     break
                 chain.append(other)
@@ -111,21 +112,10 @@ def strip_rings(pos, ref, el, short, is_sliver, frozen, start_side=None):
         if not ok or any(end in ("open", "long") for end in ends):
             continue
         rings.append((chain, k0))
-        used_el.update(chain)
+        for e in chain:
+            used_el[e] = True
     return rings, c4
 
-
-class _LazyRows:
-    """Rows of an (m, k) array as Python lists, each converted when first read."""
-
-    def __init__(self, array):
-        self.array, self.rows = array, {}
-
-    def __getitem__(self, e):
-        row = self.rows.get(e)
-        if row is None:
-            row = self.rows[e] = self.array[e].tolist()
-        return row
 
 
 def ring_merges(el, c4, chain, k0, keep_side):
