@@ -18,7 +18,7 @@ from scipy.spatial import cKDTree
 
 from .geometry import element_normals
 from .quality import characteristic_length, scaled_jacobian, warpage_deg
-from .topology import node_elements
+from .topology import stable_argsort
 
 PLANAR_COS = 1.0 - 1e-10       # the star's elements share one plane (to ~1e-5 rad)
 FLAT_WARPAGE = 1e-3            # degrees: a quad this warped counts as planar
@@ -35,6 +35,17 @@ def _rows(start, star, nodes):
     ci = np.repeat(np.arange(len(nodes)), count)
     offset = np.arange(len(ci)) - np.repeat(np.cumsum(count) - count, count)
     return ci, star[start[nodes][ci] + offset]
+
+
+def _node_elements(el, n):
+    """topology.node_elements, sorted by radix."""
+    rows = np.repeat(np.arange(len(el)), 4)
+    nodes = el.ravel()
+    ok = nodes >= 0
+    rows, nodes = rows[ok], nodes[ok]
+    start = np.zeros(n + 1, dtype=np.int64)
+    np.cumsum(np.bincount(nodes, minlength=n), out=start[1:])
+    return start, rows[stable_argsort(nodes)]
 
 
 def _reduce(values, where, n, how, init):
@@ -111,7 +122,7 @@ def relocate(pos, ref, el, movable, line, short, source, passes=6):
     n = len(pos)
     pos, ref = pos.copy(), ref.copy()
     moved = np.zeros(n, dtype=bool)
-    start, star = node_elements(el, n)
+    start, star = _node_elements(el, n)
     el4 = np.where(el >= 0, el, el[:, :1])
     cl = characteristic_length(pos, el)
     for _ in range(passes):

@@ -113,8 +113,10 @@ def _coarsen_once(mesh, source, spec, frozen, report):
     work = WorkingMesh(mesh.positions, mesh.reference, mesh.elements.copy(),
                        mesh.part.copy(), mesh.kind.copy())
     strips = 0
+    # strips and merges keep a whole mesh whole: each then judges only the edges it changes
+    whole = not bad_elements(work.elements, work.n_nodes).any()
     for _ in range(STRIP_PASSES):
-        work, count = strip_pass(work, spec, frozen)
+        work, count = strip_pass(work, spec, frozen, whole)
         strips += count
         if not count:
             break
@@ -123,7 +125,8 @@ def _coarsen_once(mesh, source, spec, frozen, report):
     passes, moved = 0, np.zeros(mesh.n_nodes, dtype=bool)
     for round_ in range(RELOCATE_ROUNDS + 1):
         report(round_, f"merging nodes, round {round_ + 1} of {RELOCATE_ROUNDS + 1}")
-        work, count, dirty = merge_passes(work, spec, frozen, dirty, round_ == RELOCATE_ROUNDS)
+        work, count, dirty = merge_passes(work, spec, frozen, dirty, round_ == RELOCATE_ROUNDS,
+                                          whole)
         passes += count
         if round_ == RELOCATE_ROUNDS:
             break

@@ -36,14 +36,16 @@ class MergeTrial:
     alive: np.ndarray           # per row, False where the element vanishes
 
 
-def merge_passes(work, spec, frozen, dirty, settle):
+def merge_passes(work, spec, frozen, dirty, settle, whole=None):
     """Merge passes until none merges, or (settle False) until a pass changes fewer than
     TAIL_FRACTION of the nodes; a candidate is tested again only when its neighbourhood
-    changed (the nodes of the changed stars and the ring around them).  Returns the
-    merged mesh, passes made and the nodes still to test."""
+    changed (the nodes of the changed stars and the ring around them).  `whole`: whether
+    the mesh is closed and consistently oriented (None: find out).  Returns the merged
+    mesh, passes made and the nodes still to test."""
     tail = max(20, TAIL_FRACTION * work.n_nodes)
     # a pass keeps a whole mesh whole, so it need only judge the edges it changed
-    whole = not bad_elements(work.elements, work.n_nodes).any()
+    if whole is None:
+        whole = not bad_elements(work.elements, work.n_nodes).any()
     for passes in range(1, MAX_PASSES + 1):
         work, touched = merge_pass(work, spec, frozen | ~dirty, whole)
         if not touched.any():

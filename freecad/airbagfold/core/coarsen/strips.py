@@ -32,9 +32,11 @@ class RingCollapses:
     ring: list                  # per candidate, the index of its ring
 
 
-def strip_pass(work, spec, frozen):
+def strip_pass(work, spec, frozen, whole=False):
     """Collapse the strips of thin quads whose collapse passes the tests of a merge, all
-    strips tested at once; returns the mesh and the number of strips collapsed."""
+    strips tested at once; returns the mesh and the number of strips collapsed.
+    `whole`: the mesh is closed and consistently oriented (then only the edges the
+    collapses change are judged)."""
     pos, ref, el = work.positions, work.reference, work.elements
     short = STRIP_FACTOR * spec.target_size
     cl = characteristic_length(pos, el)
@@ -55,7 +57,12 @@ def strip_pass(work, spec, frozen):
         return work, 0
     new_el, keep = shrink_rows(target[cyclic_nodes(el)])
     new_el = new_el[keep]
-    if bad_elements(new_el, work.n_nodes).any():   # a strip that breaks the edges: none at all
+    near = None
+    if whole:                   # the nodes of the elements that change
+        near = np.zeros(work.n_nodes, dtype=bool)
+        moved = target != np.arange(work.n_nodes)
+        near[corner_nodes(el[moved[corner_nodes(el)].any(axis=1)]).ravel()] = True
+    if bad_elements(new_el, work.n_nodes, near).any():   # a strip that breaks the edges: none at all
         return work, 0
     return work.with_elements(new_el, work.part[keep], work.kind[keep]), done
 
