@@ -22,7 +22,20 @@ def _strip_sides(sheet, loop, size):
     """A thin facet's loop as a strip: (side, end, side, end) runs of signed chains and the
     4 corner nodes where they meet, or None.  A strip is narrower than STRIP_WIDTH x size;
     its two sides are chains running along its principal axis, one each way, and its two
-    ends the chains between them, each no longer than the size."""
+    ends the chains between them, each no longer than the size.  What the loop's nodes
+    give is kept in the sheet's memo, for the passes after."""
+    key = ("strip", size, tuple(tuple(sheet.signed_chain(c)) for c in loop))
+    if key not in sheet.memo:
+        sheet.memo[key] = _strip_runs(sheet, loop, size)
+    found = sheet.memo[key]
+    if found is None:
+        return None
+    runs, corners = found
+    return [[loop[i] for i in r] for r in runs], corners
+
+
+def _strip_runs(sheet, loop, size):
+    """_strip_sides's runs as indices into the loop, and the corners; or None."""
     p = sheet.xy[sheet.loop_nodes(loop)]
     lengths = np.array([sheet.chain_length(c) for c in loop])
     area = abs(sheet.loop_area(loop))
@@ -59,7 +72,7 @@ def _strip_sides(sheet, loop, size):
     if max(len(r) for r in runs) > 1:
         return None
     corners = [sheet.signed_chain(loop[r[0]])[0] for r in runs]
-    return [[loop[i] for i in r] for r in runs], corners
+    return runs, corners
 
 
 def chain_key(chain):
