@@ -8,7 +8,7 @@ from dataclasses import replace
 import numpy as np
 
 from ..geometry import element_vector_areas
-from ..topology import directed_edges, flip_elements
+from ..topology import directed_edges, flip_elements, stable_argsort
 from .facets import PLANE_TOL
 from .sheet import CHAIN_TOL
 
@@ -79,10 +79,15 @@ def _overlapping(mesh, borders, n_nodes, made, made_facet):
     both = np.vstack([mesh.elements[kept], made])
     half_edges, half_owner = directed_edges(both)
     key = half_edges[:, 0] * np.int64(n_nodes) + half_edges[:, 1]
-    _, inv, times = np.unique(key, return_inverse=True, return_counts=True)
+    order = stable_argsort(key)                  # by radix: runs of equal half-edges
+    ordered = key[order]
+    start = np.flatnonzero(np.concatenate([[True], ordered[1:] != ordered[:-1]]))
+    count = np.diff(np.append(start, len(key)))
+    twice = np.empty(len(key), dtype=bool)
+    twice[order] = np.repeat(count > 1, count)
     owner_facet = np.concatenate([np.full(kept.sum(), -1), made_facet])[half_owner]
     out = np.zeros(borders.count, dtype=bool)
-    out[owner_facet[(times[inv] > 1) & (owner_facet >= 0)]] = True
+    out[owner_facet[twice & (owner_facet >= 0)]] = True
     return out
 
 
