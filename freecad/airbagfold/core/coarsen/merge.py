@@ -214,8 +214,11 @@ def check_merges(work, cand, stars, lines, spec):
     tests["normal"] = per(bad.astype(float), nci, np.maximum, 0.0) == 0
     # the new elements of a star turn no more than a bend row does
     tests["rows"] = _star_turn_ok(m_new.normal, nci, len(cand), np.pi / spec.bend_rows)
-    # geometric tolerance: the removed node lies on the new surface
-    tests["tolerance"] = _distance_to_star(pos, ne, nci, a, len(cand)) <= spec.tolerance
+    # geometric tolerance: the removed node lies on the new surface (worked out for the
+    # candidates that pass every other test only: the distances are the dearest test)
+    rest = np.logical_and.reduce(list(tests.values()))[nci]
+    tests["tolerance"] = _distance_to_star(pos, ne[rest], nci[rest], a,
+                                           len(cand)) <= spec.tolerance
     return MergeTrial(tests, ci, e, old, new_el, alive)
 
 
