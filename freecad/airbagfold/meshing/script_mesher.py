@@ -15,6 +15,7 @@ import numpy as np
 
 from ..core.errors import AirbagFoldError
 from ..core.facet_remesh import PlanarMesh
+from . import gmsh_process
 from .gmsh_process import GmshCommand, GmshRun, gmsh_command, run
 from .gmsh_server import GmshServer, can_serve
 
@@ -43,8 +44,8 @@ class ScriptMesher:
     def _top_up(self):
         """As many warm servers as workers, started from this thread (a child dies with
         the thread that started it)."""
-        if not self.warm:
-            return
+        if not self.warm or gmsh_process._stopping.is_set():
+            return                      # (a run being interrupted starts nothing)
         try:
             command = self._command()
         except AirbagFoldError:
