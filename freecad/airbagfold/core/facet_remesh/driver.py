@@ -39,7 +39,10 @@ class PassResult:
 class FacetRemesh:
     """One re-mesh across its passes: the input, the target size, Gmsh's facet meshes
     so far and the chains' pieces (a chain cut in an earlier pass keeps its pieces, so
-    that the facets a failure does not touch keep their boundary and their mesh)."""
+    that the facets a failure does not touch keep their boundary and their mesh), and
+    what a later pass need not work out again: the input's twin half-edges, and (memo)
+    what depends on a chain's or a facet's nodes alone (sheet.Sheet.memo, the mapped
+    positions of mapping.mapped_back)."""
     mesh: LayeredMesh
     size: float
     meshes: FacetMeshes
