@@ -321,9 +321,10 @@ def random_pairs():
 
 
 @pytest.mark.parametrize("pair", [3, pytest.param(5, marks=pytest.mark.xfail(
-    strict=True, reason="added mass 0.378 % (benchmarks/random_fold_pairs.py --coarsen, pair "
-    "5; beyond 0.1 % in 14 of 29 pairs, largest 0.686 %): specks where the second bend "
-    "crosses the first, curved transient-bend elements the re-mesh keeps"))])
+    strict=True, reason="added mass 0.310 % (benchmarks/random_fold_pairs.py --coarsen "
+    "--pairs 30, pair 5: 0.349 % with its unrounded lines; beyond 0.1 % in 11 of 28 valid "
+    "pairs, largest 0.653 %): specks where the second bend crosses the first, curved "
+    "transient-bend elements the re-mesh keeps"))])
 def test_random_fold_pairs_run_at_the_flat_time_step(random_pairs, pair):
     """Issue 18: mass scaling of a coarsened random fold pair to the flat bag's least time
     step adds at most 0.1 % of its mass."""
@@ -332,9 +333,9 @@ def test_random_fold_pairs_run_at_the_flat_time_step(random_pairs, pair):
     assert solver_readiness(coarse[pair], dt_flat)["added_mass_percent"] <= 0.1
 
 
-@pytest.mark.xfail(strict=True, reason="8 elements below 0.2 mm on pair 3, least 0.03 mm "
-                   "(benchmarks/random_fold_pairs.py --coarsen: below 0.2 mm in 28 of 29 "
-                   "pairs): where the bends cross")
+@pytest.mark.xfail(strict=True, reason="6 elements below 0.2 mm on pair 3, least 0.075 mm "
+                   "(benchmarks/random_fold_pairs.py --coarsen --pairs 30: below 0.2 mm in "
+                   "27 of 28 valid pairs): where the bends cross")
 def test_no_element_of_a_random_pair_below_a_fiftieth_of_the_size(random_pairs):
     _, coarse = random_pairs
     mesh = coarse[3]
