@@ -106,19 +106,28 @@ def test_a_warm_gmsh_writes_what_a_cold_run_writes(tmp_path):
     assert not server.alive and not server.mesh(str(geo), str(tmp_path / "after.msh"))
 
 
-def test_the_script_mesher_meshes_cold_where_its_warm_gmsh_died(tmp_path):
+def test_a_script_whose_warm_gmsh_died_is_meshed_cold_and_the_gmsh_replaced(tmp_path):
     """A warm child that is gone (killed, or left after its idle time) costs nothing but
-    its speed: the script is meshed by a run of its own, and the mesher starts another."""
-    from freecad.airbagfold.meshing.script_mesher import script_mesher
+    its speed: the script it was given is meshed by a Gmsh run of its own, and the next
+    call of the mesher starts another warm child."""
+    from freecad.airbagfold.meshing.gmsh_process import GmshRun
+    from freecad.airbagfold.meshing.script_mesher import _read_msh22, script_mesher
     mesher = script_mesher("pypi")
     try:
         first = mesher([RECTANGLE])[0]
         for server in _idle_servers(mesher):
             server.child.kill()
             server.child.wait()
+        geo, msh = tmp_path / "rect.geo", tmp_path / "rect.msh"
+        geo.write_text(RECTANGLE)
+        mesher._mesh(mesher._command(), GmshRun((str(geo), "-2", "-nt", "1", "-o", str(msh)),
+                                                str(msh)))
+        cold = _read_msh22(str(msh))
+        assert np.array_equal(first.elements, cold.elements)
+        assert np.array_equal(first.xy, cold.xy)
+        assert not any(s.alive for s in _idle_servers(mesher))
         again = mesher([RECTANGLE])[0]
         assert np.array_equal(first.elements, again.elements)
-        assert np.array_equal(first.xy, again.xy)
         assert all(s.alive for s in _idle_servers(mesher))
     finally:
         mesher.close()
