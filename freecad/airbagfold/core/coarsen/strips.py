@@ -12,7 +12,8 @@ import numpy as np
 from ..layered_mesh import KIND_RIM, PART_BOTTOM, PART_TOP
 from ..quality import aspect_ratio, characteristic_length
 from ..strip_collapse import ring_merges, strip_rings
-from .elements import NodeStars, bad_elements, corner_nodes, cyclic_nodes, shrink_rows
+from .elements import (NodeStars, bad_elements, corner_nodes, cyclic_nodes, shrink_rows,
+                       touching)
 from .features import feature_lines
 from .metrics import element_metrics, per_candidate
 from .spec import (MAX_ASPECT, MAX_SIDE_FACTOR, MAX_WARPAGE, METRIC_RTOL, MIN_JACOBIAN,
@@ -31,9 +32,11 @@ class RingCollapses:
     ring: list                  # per candidate, the index of its ring
 
 
-def strip_pass(work, spec, frozen):
+def strip_pass(work, spec, frozen, whole=False):
     """Collapse the strips of thin quads whose collapse passes the tests of a merge, all
-    strips tested at once; returns the mesh and the number of strips collapsed."""
+    strips tested at once; returns the mesh and the number of strips collapsed.
+    `whole`: the mesh is closed and consistently oriented (then only the edges the
+    collapses change are judged)."""
     pos, ref, el = work.positions, work.reference, work.elements
     short = STRIP_FACTOR * spec.target_size
     cl = characteristic_length(pos, el)
@@ -54,7 +57,12 @@ def strip_pass(work, spec, frozen):
         return work, 0
     new_el, keep = shrink_rows(target[cyclic_nodes(el)])
     new_el = new_el[keep]
-    if bad_elements(new_el, work.n_nodes).any():   # a strip that breaks the edges: none at all
+    near = None
+    if whole:                   # the nodes of the elements that change
+        near = np.zeros(work.n_nodes, dtype=bool)
+        moved = target != np.arange(work.n_nodes)
+        near[corner_nodes(el[moved[corner_nodes(el)].any(axis=1)]).ravel()] = True
+    if bad_elements(new_el, work.n_nodes, near).any():   # a strip that breaks the edges: none at all
         return work, 0
     return work.with_elements(new_el, work.part[keep], work.kind[keep]), done
 
@@ -79,14 +87,18 @@ def _passing(work, collapses, rings, rim_side, spec, frozen):
     rem, kept, owner = collapses.removed, collapses.kept, collapses.owner
     n_cand = len(collapses.ring)
     bad = np.zeros(n_cand, dtype=bool)
-    lines = feature_lines(el, work.groups(), n)
+    # stars and feature lines from the elements at the collapses' nodes: whole for those
+    at = np.zeros(n, dtype=bool)
+    at[rem], at[kept] = True, True
+    near = touching(el, at)
+    lines = feature_lines(el[near], work.groups()[near], n)
     np.logical_or.at(bad, owner, ~lines.allow(rem, kept) | frozen[rem])
     lookup = owner * np.int64(n) + rem
     chain_key = owner * np.int64(n) + kept
     order = np.argsort(lookup)
     lookup, kept_sorted = lookup[order], kept[order]
     np.logical_or.at(bad, owner, np.isin(chain_key, lookup))     # a kept node removed
-    ci, e = NodeStars.of(el, n).rows(rem, owner)
+    ci, e = NodeStars.of(el, n, near).rows(rem, owner)
     pair = np.unique(ci * np.int64(len(el)) + e)
     ci, e = pair // len(el), pair % len(el)
     old = cyclic_nodes(el[e])
