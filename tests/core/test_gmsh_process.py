@@ -41,7 +41,7 @@ def test_a_run_past_its_time_limit_is_stopped_and_named(tmp_path, command):
                                               r"within its time limit of 2 s; it was stopped"):
         gmsh_process.run(command, job)
     assert time.monotonic() - started < 15
-    assert not gmsh_process._children                 # nothing left running or registered
+    assert not gmsh_process.running_children()                # nothing left running or registered
     assert not msh.exists()
 
 
@@ -100,7 +100,7 @@ def test_a_warm_gmsh_writes_what_a_cold_run_writes(tmp_path):
             warm = tmp_path / f"warm{k}.msh"
             assert server.mesh(str(geo), str(warm))
             assert warm.read_bytes() == cold.read_bytes()
-            assert not gmsh_process._children
+            assert not gmsh_process.running_children()
     finally:
         server.close()
     assert not server.alive and not server.mesh(str(geo), str(tmp_path / "after.msh"))

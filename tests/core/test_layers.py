@@ -139,6 +139,40 @@ def test_no_module_imports_another_modules_private_names():
     assert private == []
 
 
+def module_aliases(module, path):
+    """{name: package module} of the names a file binds to package modules (`from . import
+    x`, `import ... as x`)."""
+    is_package = os.path.basename(path) == "__init__.py"
+    here = module.split(".") if is_package else module.split(".")[:-1]
+    aliases = {}
+    for node in ast.walk(parse(path)):
+        if isinstance(node, ast.ImportFrom):
+            base = node.module or ""
+            if node.level:
+                base = ".".join(here[:len(here) - node.level + 1] + ([base] if base else []))
+            for a in node.names:
+                if f"{base}.{a.name}" in MODULES:
+                    aliases[a.asname or a.name] = f"{base}.{a.name}"
+        elif isinstance(node, ast.Import):
+            for a in node.names:
+                if a.asname and a.name in MODULES:
+                    aliases[a.asname] = a.name
+    return aliases
+
+
+def test_no_module_reads_another_modules_private_names():
+    """`other._name` is as private as `from other import _name`."""
+    private = []
+    for module, path in MODULES.items():
+        aliases = module_aliases(module, path)
+        for node in ast.walk(parse(path)):
+            if (isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name)
+                    and node.value.id in aliases and aliases[node.value.id] != module
+                    and node.attr.startswith("_") and not node.attr.startswith("__")):
+                private.append(f"{module} line {node.lineno}: {ast.unparse(node)}")
+    assert private == []
+
+
 def test_app_side_imports_the_gui_only_under_guiup():
     app_side = [p for m, p in MODULES.items() if layer_of(m) != "gui"]
     assert [line for path in app_side for line in gui_imports_outside_guiup(path)] == []

@@ -23,6 +23,7 @@ import subprocess
 import sys
 import threading
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 
 from ..core.errors import AirbagFoldError
@@ -138,24 +139,20 @@ def _run_once(command, job):
         child = subprocess.Popen(command.argv + tuple(job.args), cwd=job.cwd,
                                  env=command.environment(), stdout=subprocess.PIPE,
                                  stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
-                                 start_new_session=True, preexec_fn=_die_with_parent)
+                                 start_new_session=True, preexec_fn=die_with_parent)
     except OSError as exc:
         raise AirbagFoldError(f"cannot run Gmsh ({command.name}) as {command.argv[0]!r}: "
                               f"{exc.strerror}") from exc
-    with _children_lock:
-        _children.add(child)
-    try:
-        output, _ = child.communicate(timeout=job.timeout)
-    except subprocess.TimeoutExpired:
-        _end(child)
-        raise AirbagFoldError(f"Gmsh ({command.name}) did not finish within its time limit "
-                              f"of {job.timeout:g} s; it was stopped") from None
-    except BaseException:
-        _end(child)
-        raise
-    finally:
-        with _children_lock:
-            _children.discard(child)
+    with tracked(child):
+        try:
+            output, _ = child.communicate(timeout=job.timeout)
+        except subprocess.TimeoutExpired:
+            end_child(child)
+            raise AirbagFoldError(f"Gmsh ({command.name}) did not finish within its time "
+                                  f"limit of {job.timeout:g} s; it was stopped") from None
+        except BaseException:
+            end_child(child)
+            raise
     return child.returncode, output.decode("utf-8", "replace")
 
 
@@ -170,14 +167,14 @@ _PRCTL = _load_prctl() if sys.platform.startswith("linux") else None
 _PR_SET_PDEATHSIG = 1
 
 
-def _die_with_parent():
+def die_with_parent():
     """In the child before exec: the kernel sends it SIGKILL when the process that started
     it dies (a run killed by SIGKILL has no chance to end its children)."""
     if _PRCTL is not None:
         _PRCTL(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
 
 
-def _end(child):
+def end_child(child):
     """End a child and its process group: SIGTERM, then SIGKILL after a moment."""
     for sig, wait in ((signal.SIGTERM, 2.0), (signal.SIGKILL, 5.0)):
         try:
@@ -191,6 +188,29 @@ def _end(child):
             continue
 
 
+@contextmanager
+def tracked(child):
+    """Within it, `child` (a Gmsh process at work) is one that end_children() ends."""
+    with _children_lock:
+        _children.add(child)
+    try:
+        yield child
+    finally:
+        with _children_lock:
+            _children.discard(child)
+
+
+def running_children():
+    """How many Gmsh children are at work now (end_children() would end them)."""
+    with _children_lock:
+        return len(_children)
+
+
+def stopping():
+    """Whether end_children() was called: no Gmsh run may start."""
+    return _stopping.is_set()
+
+
 def end_children():
     """End every Gmsh child still running and start no other (an interrupted run: the
     process is about to exit); returns how many were ended."""
@@ -198,7 +218,7 @@ def end_children():
     with _children_lock:
         alive = list(_children)
     for child in alive:
-        _end(child)
+        end_child(child)
     return len(alive)
 
 

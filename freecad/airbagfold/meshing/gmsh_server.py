@@ -61,7 +61,7 @@ class GmshServer:
                 (command.argv[0], "-c", _SERVE, str(write), repr(IDLE_SECONDS)),
                 env=command.environment(), stdin=subprocess.PIPE,
                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, pass_fds=(write,),
-                start_new_session=True, preexec_fn=gmsh_process._die_with_parent)
+                start_new_session=True, preexec_fn=gmsh_process.die_with_parent)
         except OSError:
             os.close(read)
             self.child = None
@@ -78,15 +78,13 @@ class GmshServer:
         """Mesh geo into msh: True if the file was written, False if the server could not
         (it is then closed); past `timeout` s the child is ended and the run refused,
         as a cold run is."""
-        if gmsh_process._stopping.is_set():
+        if gmsh_process.stopping():
             raise AirbagFoldError("Gmsh run stopped: the run was interrupted")
         if not self.alive:
             return False
         if os.path.exists(msh):
             os.remove(msh)
-        with gmsh_process._children_lock:
-            gmsh_process._children.add(self.child)
-        try:
+        with gmsh_process.tracked(self.child):
             try:
                 self.child.stdin.write(f"{geo}\t{msh}\n".encode())
                 self.child.stdin.flush()
@@ -94,11 +92,8 @@ class GmshServer:
                 self.close()
                 return False
             answer = self._answer(timeout)
-        finally:
-            with gmsh_process._children_lock:
-                gmsh_process._children.discard(self.child)
         if answer is None:
-            gmsh_process._end(self.child)
+            gmsh_process.end_child(self.child)
             self.close()
             raise AirbagFoldError(f"Gmsh ({self.command.name}) did not finish within its "
                                   f"time limit of {timeout:g} s; it was stopped")

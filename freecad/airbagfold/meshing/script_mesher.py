@@ -44,7 +44,7 @@ class ScriptMesher:
     def _top_up(self):
         """As many warm servers as workers, started from this thread (a child dies with
         the thread that started it)."""
-        if not self.warm or gmsh_process._stopping.is_set():
+        if not self.warm or gmsh_process.stopping():
             return                      # (a run being interrupted starts nothing)
         try:
             command = self._command()
