@@ -58,6 +58,30 @@ def child_row(script, args, env=None):
     return json.loads(out.strip().splitlines()[-1])
 
 
+def size_arguments(description):
+    """The command line of a benchmark that runs a child per mesh size: --sizes, --meshes
+    and the hidden --child PATH."""
+    parser = argparse.ArgumentParser(description=description)
+    parser.add_argument("--sizes", type=float, nargs="+", default=[4.4, 2.2],
+                        help="element sizes in mm (defaults give about 40k and 160k)")
+    parser.add_argument("--meshes", metavar="DIR", help="keep the meshes in DIR and reuse them")
+    parser.add_argument("--child", help=argparse.SUPPRESS)
+    return parser.parse_args()
+
+
+def rows_by_size(script, sizes, meshes=None):
+    """(size, row) per element size: the paper's bag meshed at that size (kept in `meshes`
+    and reused if given), then `script --child PATH` run on it in a process of its own."""
+    with tempfile.TemporaryDirectory() as scratch:
+        folder = meshes or scratch
+        os.makedirs(folder, exist_ok=True)
+        for size in sizes:
+            path = os.path.join(folder, f"bag_{size}.npz")
+            if not (meshes and os.path.exists(path)):
+                mesh_in_child(size, path)
+            yield size, child_row(script, ["--child", path])
+
+
 def scaling_ratio(rows, seconds):
     """Time of the largest over the smallest of `rows`, per element (1: linear), with the
     element counts and their ratio."""

@@ -9,17 +9,15 @@ apart from x = -260, each on the flat bag (core/fold_sequence, the penetration c
 and prints the time per simple fold, the total, the lines placed, the layers, the area
 change and the largest edge stretch and compression (signed edge strain, every kind).
 """
-import argparse
 import json
 import os
 import sys
-import tempfile
 import time
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path[:0] = [REPO, os.path.join(REPO, "benchmarks")]
 
-from fold_benchmark import child_row, mesh_in_child  # noqa: E402
+from fold_benchmark import rows_by_size, size_arguments  # noqa: E402
 
 Y = (0.0, 1.0)
 
@@ -65,33 +63,21 @@ def run_sequences(path):
 
 
 def main():
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--sizes", type=float, nargs="+", default=[4.4, 2.2],
-                        help="element sizes in mm (defaults give about 40k and 160k)")
-    parser.add_argument("--meshes", metavar="DIR", help="keep the meshes in DIR and reuse them")
-    parser.add_argument("--child", help=argparse.SUPPRESS)
-    args = parser.parse_args()
+    args = size_arguments(__doc__.splitlines()[0])
     if args.child:
         print(json.dumps(run_sequences(args.child)))
         return
-    with tempfile.TemporaryDirectory() as scratch:
-        folder = args.meshes or scratch
-        os.makedirs(folder, exist_ok=True)
-        for size in args.sizes:
-            path = os.path.join(folder, f"bag_{size}.npz")
-            if not (args.meshes and os.path.exists(path)):
-                mesh_in_child(size, path)
-            row = child_row(__file__, ["--child", path])
-            for name, seq in row["sequences"].items():
-                print(f"size {size:4.1f} mm, {row['elements']:7d} elements, {name}: "
-                      f"{seq['total_seconds']:.2f} s ("
-                      + " ".join(f"{t:.2f}" for t in seq["fold_seconds"])
-                      + "); lines x = " + ", ".join(f"{x:.1f}" for x in seq["lines"])
-                      + f"; {seq['layers']} layers, area change "
-                      f"{seq['area_change_percent']:+.4f} %, largest edge stretch "
-                      f"{seq['stretch_max_percent']:.1f} %, compression "
-                      f"{seq['compression_max_percent']:.1f} %",
-                      flush=True)
+    for size, row in rows_by_size(__file__, args.sizes, args.meshes):
+        for name, seq in row["sequences"].items():
+            print(f"size {size:4.1f} mm, {row['elements']:7d} elements, {name}: "
+                  f"{seq['total_seconds']:.2f} s ("
+                  + " ".join(f"{t:.2f}" for t in seq["fold_seconds"])
+                  + "); lines x = " + ", ".join(f"{x:.1f}" for x in seq["lines"])
+                  + f"; {seq['layers']} layers, area change "
+                  f"{seq['area_change_percent']:+.4f} %, largest edge stretch "
+                  f"{seq['stretch_max_percent']:.1f} %, compression "
+                  f"{seq['compression_max_percent']:.1f} %",
+                  flush=True)
 
 
 if __name__ == "__main__":

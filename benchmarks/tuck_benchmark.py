@@ -8,17 +8,15 @@ bag, then a second from the other side (x = -200), each with the penetration che
 stretch and compression (signed edge strain, every kind) and the share of the fabric with
 an edge strained over 1 % and 5 %.
 """
-import argparse
 import json
 import os
 import sys
-import tempfile
 import time
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path[:0] = [REPO, os.path.join(REPO, "benchmarks")]
 
-from fold_benchmark import child_row, mesh_in_child  # noqa: E402
+from fold_benchmark import rows_by_size, size_arguments  # noqa: E402
 
 Y = (0.0, 1.0)
 
@@ -47,31 +45,19 @@ def run_tucks(path):
 
 
 def main():
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--sizes", type=float, nargs="+", default=[4.4, 2.2],
-                        help="element sizes in mm (defaults give about 40k and 160k)")
-    parser.add_argument("--meshes", metavar="DIR", help="keep the meshes in DIR and reuse them")
-    parser.add_argument("--child", help=argparse.SUPPRESS)
-    args = parser.parse_args()
+    args = size_arguments(__doc__.splitlines()[0])
     if args.child:
         print(json.dumps(run_tucks(args.child)))
         return
-    with tempfile.TemporaryDirectory() as scratch:
-        folder = args.meshes or scratch
-        os.makedirs(folder, exist_ok=True)
-        for size in args.sizes:
-            path = os.path.join(folder, f"bag_{size}.npz")
-            if not (args.meshes and os.path.exists(path)):
-                mesh_in_child(size, path)
-            row = child_row(__file__, ["--child", path])
-            print(f"size {size:4.1f} mm, {row['elements']:7d} elements -> "
-                  f"{row['elements_after']:7d}: tucks at x = 200, -200 "
-                  + " ".join(f"{t:.2f}" for t in row["tuck_seconds"])
-                  + f" s; area change {row['area_change_percent']:+.4f} %, largest edge "
-                  f"stretch {row['stretch_max_percent']:.2f} %, compression "
-                  f"{row['compression_max_percent']:.1f} %, fabric over 1 % "
-                  f"{row['share_over_1']:.2f} %, over 5 % {row['share_over_5']:.3f} %",
-                  flush=True)
+    for size, row in rows_by_size(__file__, args.sizes, args.meshes):
+        print(f"size {size:4.1f} mm, {row['elements']:7d} elements -> "
+              f"{row['elements_after']:7d}: tucks at x = 200, -200 "
+              + " ".join(f"{t:.2f}" for t in row["tuck_seconds"])
+              + f" s; area change {row['area_change_percent']:+.4f} %, largest edge "
+              f"stretch {row['stretch_max_percent']:.2f} %, compression "
+              f"{row['compression_max_percent']:.1f} %, fabric over 1 % "
+              f"{row['share_over_1']:.2f} %, over 5 % {row['share_over_5']:.3f} %",
+              flush=True)
 
 
 if __name__ == "__main__":

@@ -27,24 +27,29 @@ PROPERTY_TYPES = {"width": "App::PropertyLength", "side": "App::PropertyEnumerat
 
 class Fold(FeatureProxy):
     Type = "AirbagFold::Fold"
+    # what a subclass of the same shape (a line, parameters, one operation) changes
+    NOUN = "fold"
+    SPEC_PARAMETERS = FOLD
+    SPEC_TYPES = PROPERTY_TYPES
+    BASE_DOC = "The mesh to fold: a BagMesh or the previous Fold"
 
     def add_properties(self, obj):
-        add_property(obj, "App::PropertyLink", "Base", "Fold",
-                     "The mesh to fold: a BagMesh or the previous Fold")
-        add_property(obj, "App::PropertyVectorDistance", "Point", "Fold",
-                     FOLD["point"].description)
-        add_property(obj, "App::PropertyVector", "Direction", "Fold",
-                     FOLD["direction"].description, FreeCAD.Vector(0, 1, 0))
+        group, noun = self.NOUN.capitalize(), self.NOUN
+        add_property(obj, "App::PropertyLink", "Base", group, self.BASE_DOC)
+        add_property(obj, "App::PropertyVectorDistance", "Point", group,
+                     self.SPEC_PARAMETERS["point"].description)
+        add_property(obj, "App::PropertyVector", "Direction", group,
+                     self.SPEC_PARAMETERS["direction"].description, FreeCAD.Vector(0, 1, 0))
         # Added in 0.2: documents of 0.1 get it, empty, on restore.
-        add_property(obj, "App::PropertyLinkSubGlobal", "LineSource", "Fold",
-                     "Geometry the fold line follows (a sketch line, a straight edge, a datum "
-                     "line); when set, it gives Point and Direction")
-        for name, type_id in PROPERTY_TYPES.items():
-            add_parameter_property(obj, type_id, FOLD[name], "Fold")
+        add_property(obj, "App::PropertyLinkSubGlobal", "LineSource", group,
+                     f"Geometry the {noun} line follows (a sketch line, a straight edge, a "
+                     "datum line); when set, it gives Point and Direction")
+        for name, type_id in self.SPEC_TYPES.items():
+            add_parameter_property(obj, type_id, self.SPEC_PARAMETERS[name], group)
         LayeredMeshStore.add_property(obj)
         add_result_properties(obj)
         add_property(obj, "App::PropertyFloat", "FoldSeconds", "Result",
-                     "Time the last recompute of this fold took (s)", read_only=True)
+                     f"Time the last recompute of this {noun} took (s)", read_only=True)
 
     def onDocumentRestored(self, obj):
         super().onDocumentRestored(obj)
@@ -56,10 +61,19 @@ class Fold(FeatureProxy):
         """What this result covers in the 3D view (the view provider hides it)."""
         return obj.Base
 
+    def spec_values(self, obj):
+        """The operation's parameters from the properties: point, direction and the rest."""
+        return dict(point=(obj.Point.x, obj.Point.y),
+                    direction=(obj.Direction.x, obj.Direction.y),
+                    **{name: property_value(obj, self.SPEC_PARAMETERS[name])
+                       for name in self.SPEC_TYPES})
+
     def spec(self, obj):
-        return FoldSpec(point=(obj.Point.x, obj.Point.y),
-                        direction=(obj.Direction.x, obj.Direction.y),
-                        **{name: property_value(obj, FOLD[name]) for name in PROPERTY_TYPES})
+        return FoldSpec(**self.spec_values(obj))
+
+    def operate(self, base, spec):
+        """The new mesh: `base` folded by `spec`."""
+        return fold(base, spec)
 
     def follow_line_source(self, obj):
         """Take Point and Direction from LineSource, if set (no change when they agree)."""
@@ -79,6 +93,6 @@ class Fold(FeatureProxy):
         spec = self.spec(obj)
         started = time.perf_counter()
         with errors_named(obj):
-            mesh = fold(base, spec)
+            mesh = self.operate(base, spec)
         obj.FoldSeconds = time.perf_counter() - started
         store_mesh_result(obj, mesh)

@@ -107,7 +107,16 @@ class FoldMesh(Command):
             FoldTaskPanel.active.visibility.update(shown)
 
 
-class RollMesh(FoldMesh):
+class _FromTheEdge(FoldMesh):
+    """A Fold-like command whose default line lies a tenth of the mesh's length inside
+    its +X edge, the part beyond it moving."""
+
+    def line_arguments(self, base):
+        x, y, _ = _near_edge(base)
+        return f"point=({x:g}, {y:g}), direction=(0, 1), side='right'"
+
+
+class RollMesh(_FromTheEdge):
     """A Roll after the selected mesh, then its task panel: three turns from a line a tenth
     of the mesh's length inside its +X edge, or from the selected line."""
 
@@ -118,12 +127,8 @@ class RollMesh(FoldMesh):
                "straight edge or datum line too for the first line.")
     ADD, VARIABLE = "add_roll", "roll"
 
-    def line_arguments(self, base):
-        x, y, _ = _near_edge(base)
-        return f"point=({x:g}, {y:g}), direction=(0, 1), side='right'"
 
-
-class ZigzagMesh(FoldMesh):
+class ZigzagMesh(_FromTheEdge):
     """A Zigzag after the selected mesh, then its task panel: three folds a tenth of the
     mesh's length apart from its +X edge, or from the selected line."""
 
@@ -140,7 +145,7 @@ class ZigzagMesh(FoldMesh):
                 f"count=3")
 
 
-class TuckMesh(FoldMesh):
+class TuckMesh(_FromTheEdge):
     """A Tuck after the selected mesh, then its task panel: the part beyond a line a tenth
     of the mesh's length inside its +X edge pushed in, or beyond the selected line."""
 
@@ -150,10 +155,6 @@ class TuckMesh(FoldMesh):
                "in between the layers (a reverse fold). Select a sketch line, straight\n"
                "edge or datum line too for the line.")
     ADD, VARIABLE = "add_tuck", "tuck"
-
-    def line_arguments(self, base):
-        x, y, _ = _near_edge(base)
-        return f"point=({x:g}, {y:g}), direction=(0, 1), side='right'"
 
 
 class ExpandSequence(Command):
@@ -174,22 +175,30 @@ class ExpandSequence(Command):
                                      "Gui.Selection.addSelection(folds[-1])"])
 
 
+def _box(mesh_obj):
+    """The lowest and highest corner of the mesh's positions, or None without a mesh."""
+    mesh = LayeredMeshStore.load(mesh_obj)
+    if mesh is None:
+        return None
+    return mesh.positions.min(axis=0), mesh.positions.max(axis=0)
+
+
 def _near_edge(mesh_obj):
     """(x, y, d): a point a tenth of the mesh's X extent d inside its +X edge, at its
     middle in Y."""
-    mesh = LayeredMeshStore.load(mesh_obj)
-    if mesh is None:
+    box = _box(mesh_obj)
+    if box is None:
         return 0.0, 0.0, 50.0
-    lo, hi = mesh.positions.min(axis=0), mesh.positions.max(axis=0)
+    lo, hi = box
     tenth = round(float(hi[0] - lo[0]) / 10, 1) or 1.0
     return round(float(hi[0]) - tenth, 3), round(float(lo[1] + hi[1]) / 2, 3), tenth
 
 
 def _middle_of(mesh_obj):
-    mesh = LayeredMeshStore.load(mesh_obj)
-    if mesh is None:
+    box = _box(mesh_obj)
+    if box is None:
         return 0.0, 0.0
-    lo, hi = mesh.positions.min(axis=0), mesh.positions.max(axis=0)
+    lo, hi = box
     return round(float(lo[0] + hi[0]) / 2, 3), round(float(lo[1] + hi[1]) / 2, 3)
 
 
