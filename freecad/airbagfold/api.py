@@ -30,7 +30,8 @@ from .core.parameters import (BAG, CHECK, COARSEN, FOLD, IMPORT, INFLATION, MESH
 from .features.bag import Bag
 from .features.bag_mesh import BagMesh
 from .features.imported_bag import AUTOMATIC, ImportedBag, import_mesh
-from .features.base import LayeredMeshStore, is_mesh_feature, upstream_bag_mesh
+from .features.base import (LayeredMeshStore, is_mesh_feature, progress_lines,
+                            upstream_bag_mesh)
 from .features import fold_line
 from .features.fold import Fold
 from .features.fold_sequence import Roll, Zigzag
@@ -327,14 +328,19 @@ def add_coarsen(base, target_size=COARSEN["target_size"].default,
 
 
 def add_check(base, E=CHECK["E"].default, rho=CHECK["rho"].default, nu=CHECK["nu"].default,
-              clearance_separation=CHECK["clearance_separation"].default, name="Check"):
+              clearance_separation=CHECK["clearance_separation"].default,
+              measure_inflation=INFLATION["measure_inflation"].default,
+              pressure=INFLATION["pressure"].default, name="Check"):
     """Check feature after `base` (a BagMesh, Fold or Coarsen): the FE check as read-only
     properties.  E in MPa, rho in t/mm^3; clearance_separation in mm (0: three element
-    sizes)."""
+    sizes); measure_inflation: also the paper's inflated-volume measure at `pressure` MPa
+    (as inflated_volume(); tens of seconds at 10k elements)."""
     if not is_mesh_feature(base):
         raise AirbagFoldError(f"base must be a BagMesh, Fold or Coarsen, got {base!r}")
     values = checked(CHECK, E=E, rho=rho, nu=nu, clearance_separation=clearance_separation)
+    inflation = checked(INFLATION, measure_inflation=measure_inflation, pressure=pressure)
     obj = _feature_after(base, "App::FeaturePython", Check, name, CHECK, values)
+    _set_properties(obj, INFLATION, inflation)
     _view_provider(obj)
     return obj
 
@@ -417,12 +423,13 @@ def solver_readiness(obj, limits=ResultLimits()):
 def inflated_volume(obj, pressure=INFLATION["pressure"].default):
     """The paper's inflated-volume measure of the object's mesh (core/inflation.py): its bag
     inflated by `pressure` MPa with rest lengths from the reference and from the mesh; a
-    dict of both volumes (litres), their ratio, the solves' residuals and steps (a residual
-    above InflationSpec.tolerance means the solve stopped short). Half a minute at 10k
-    elements (benchmarks/inflation_benchmark.py)."""
+    dict of both volumes (litres), their ratio, the solves' residuals and steps, `converged`
+    (False: a residual above InflationSpec.tolerance, the solve stopped short) and the
+    seconds taken. Tens of seconds at 10k elements (benchmarks/inflation_benchmark.py);
+    progress lines go to FreeCAD's console (a plan run's progress in a plan)."""
     require_valid(obj)
     spec = InflationSpec(pressure=INFLATION["pressure"].check(pressure))
-    return inflated_volume_ratio(layered_mesh(obj), spec)
+    return inflated_volume_ratio(layered_mesh(obj), spec, progress_lines(obj.Label))
 
 
 def result_warnings(obj, figures=None, ready=None, limits=ResultLimits()):

@@ -7,8 +7,8 @@ import pytest
 from freecad.airbagfold import api
 from freecad.airbagfold.batch.plan import PlanError, parse_plan
 from freecad.airbagfold.core.errors import AirbagFoldError
-from freecad.airbagfold.core.parameters import (BAG, CHECK, COARSEN, FOLD, MESH, ROLL, TUCK,
-                                               ZIGZAG)
+from freecad.airbagfold.core.parameters import (BAG, CHECK, COARSEN, FOLD, INFLATION, MESH,
+                                               ROLL, TUCK, ZIGZAG)
 from freecad.airbagfold.features.bag import Bag
 from freecad.airbagfold.features.bag_mesh import BagMesh
 from freecad.airbagfold.features.check import Check
@@ -108,6 +108,7 @@ def test_every_default_is_what_the_feature_gets_when_not_given(doc, chain):
     fold = api.add_fold(mesh, (0, 0), (0, 1))
     made = {"bag": (bag, BAG), "mesh": (api.add_bag_mesh(bag), MESH), "fold": (fold, FOLD),
             "coarsen": (api.add_coarsen(fold), COARSEN), "check": (api.add_check(fold), CHECK),
+            "inflation": (api.add_check(fold, name="Inflation"), INFLATION),
             "roll": (api.add_roll(mesh, (0, 0), (0, 1)), ROLL),
             "zigzag": (api.add_zigzag(mesh, (0, 0), (0, 1)), ZIGZAG),
             "tuck": (api.add_tuck(mesh, (0, 0), (0, 1)), TUCK)}
@@ -118,6 +119,8 @@ def test_every_default_is_what_the_feature_gets_when_not_given(doc, chain):
             "coarsen": (doc.addObject("Fem::FemMeshObjectPython", "BareCoarsen"), Coarsen,
                         COARSEN),
             "check": (doc.addObject("App::FeaturePython", "BareCheck"), Check, CHECK),
+            "inflation": (doc.addObject("App::FeaturePython", "BareInflation"), Check,
+                          INFLATION),
             "roll": (doc.addObject("Fem::FemMeshObjectPython", "BareRoll"), Roll, ROLL),
             "zigzag": (doc.addObject("Fem::FemMeshObjectPython", "BareZigzag"), Zigzag,
                        ZIGZAG),

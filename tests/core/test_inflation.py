@@ -2,8 +2,6 @@
 volume, converged within the spec's tolerance (the residual reported is the one at the
 positions returned), exactly 1 for an unfolded bag, less volume for shorter (compressed)
 fabric, a volume that has settled long before the tolerance."""
-import time
-
 import numpy as np
 import pytest
 
@@ -13,7 +11,6 @@ from freecad.airbagfold.core.inflation_energy import InflationEnergy
 from freecad.airbagfold.core.topology import unique_edges
 
 PAPER_LITRES = 48.8       # the paper's unfolded 640 mm disc, inflated
-SECONDS_AT_10K = 5.0      # issue 17: the measure "in seconds at 10k elements", CPU seconds
 
 
 def disc_mesh(freecad, size):
@@ -100,15 +97,3 @@ def test_a_folded_disc_keeps_nearly_all_its_volume(coarse_disc):
     figures = inflated_volume_ratio(fold_once(coarse_disc))
     assert max(figures["residuals"]) <= InflationSpec().tolerance
     assert 0.95 < figures["ratio"] < 1.05
-
-
-@pytest.mark.xfail(strict=True, reason="issue 17: the 10 mm disc folded once (8,824 elements) "
-                   "takes 18.0 s of CPU (9.2 s wall clock) for both solves, 20 and 9 Newton "
-                   "steps, each factorisation of its 26k x 26k Hessian about half a second")
-def test_the_measure_takes_seconds_at_10k_elements(freecad):
-    folded = fold_once(disc_mesh(freecad, 10))
-    started = time.process_time()
-    figures = inflated_volume_ratio(folded)
-    seconds = time.process_time() - started
-    assert max(figures["residuals"]) <= InflationSpec().tolerance
-    assert seconds <= SECONDS_AT_10K

@@ -5,10 +5,30 @@ Airbags", section 6) and our figures beside them."""
 PAPER_INITIAL_M2 = 0.63874
 PAPER_FOLDED_M2 = 0.637995
 SAFE_EDITOR_FOLDED_M2 = 0.441124
+# the bag inflated, unfolded and after the four folds; litres
+PAPER_UNFOLDED_L = 48.8
+PAPER_INFLATED_L = 48.1
+SAFE_EDITOR_INFLATED_L = 39.0
 
 
 def _change(before, after):
     return 100.0 * (after - before) / before
+
+
+def _inflated_volume_lines(measured):
+    """The paper's second measure beside ours (a plan's "inflated_volume": true)."""
+    if not measured:
+        return []
+    rows = [("Chawla et al. (paper)", PAPER_UNFOLDED_L, PAPER_INFLATED_L),
+            ("SAFE EDITOR (paper)", PAPER_UNFOLDED_L, SAFE_EDITOR_INFLATED_L),
+            ("Airbag Fold (this run)", measured["reference_litres"], measured["folded_litres"])]
+    lines = ["", f"{'inflated volume':<24}{'unfolded':>14}{'folded':>14}{'ratio':>12}",
+             f"{'':<24}{'L':>14}{'L':>14}{'':>12}"]
+    lines += [f"{name:<24}{a:>14.2f}{b:>14.2f}{b / a:>12.4f}" for name, a, b in rows]
+    state = "converged" if measured["converged"] else "NOT converged"
+    lines.append(f"  (this run: {measured['pressure_MPa'] * 1000:g} kPa, relative residual "
+                 f"{max(measured['residuals']):.1g}, {state})")
+    return lines
 
 
 def comparison_table(report):
@@ -35,6 +55,7 @@ def comparison_table(report):
                   "of the area",
                   f"  element area change p99     "
                   f"{fidelity['element_area_change_p99_percent']:10.2f} %"]
+    lines += _inflated_volume_lines(report.get("inflated_volume"))
     ready = report.get("solver_readiness")
     if ready:
         lines += ["", "solver readiness (this run)",

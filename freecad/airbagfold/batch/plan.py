@@ -9,7 +9,7 @@ import os
 import re
 
 from ..core.errors import AirbagFoldError
-from ..core.parameters import (BAG, COARSEN, FOLD, IMPORT, MESH, OUTLINE,
+from ..core.parameters import (BAG, COARSEN, FOLD, IMPORT, INFLATION, MESH, OUTLINE,
                                REMESH_AFTER_IMPORT, ROLL, TUCK, ZIGZAG, OneOf,
                                Parameter)
 from ..core.vents import vent_node_ids, vent_set_keys
@@ -181,10 +181,22 @@ def _coarsen(value, where):
     return _parameters(value, where, COARSEN, tuple(COARSEN))
 
 
+def _inflated_volume(value, where):
+    """The inflated-volume measure of the result: None (false, the default), or its options
+    (true: the defaults; an object: its `pressure` in MPa)."""
+    if value is False or value is True:
+        return {} if value else None
+    if not isinstance(value, dict):
+        raise PlanError(f"{where}: expected true, false or an object, got {json.dumps(value)}")
+    _keys(value, where, optional=("pressure",))
+    return _parameters(value, where, INFLATION, ("pressure",))
+
+
 def parse_plan(data, base_dir="."):
     """Validate a plan (already decoded from JSON); returns it with defaults filled in."""
     _keys(data, "plan", required=("name", "bag"),
-          optional=("mesh", "folds", "coarsen", "export", "export_options"))
+          optional=("mesh", "folds", "coarsen", "export", "export_options",
+                    "inflated_volume"))
     name = _string(data["name"], "plan.name")
     if not re.fullmatch(r"[A-Za-z0-9_][A-Za-z0-9_.-]*", name):
         raise PlanError(f"plan.name: {name!r} must be a file name "
@@ -202,6 +214,8 @@ def parse_plan(data, base_dir="."):
                        else _coarsen(coarsen, "plan.coarsen"))
     if plan["coarsen"] is not None and "mesh" in bag:
         plan["coarsen"].setdefault("remesh", REMESH_AFTER_IMPORT)
+    plan["inflated_volume"] = _inflated_volume(data.get("inflated_volume", False),
+                                               "plan.inflated_volume")
     exports = data.get("export", [EXPORT_FORMAT.default])
     if not isinstance(exports, list):
         raise PlanError(f"plan.export: expected a list, got {json.dumps(exports)}")

@@ -110,6 +110,18 @@ def step_summary(obj):
     return summary
 
 
+def _inflated_volume(mesh, plan, progress):
+    """The paper's inflated-volume measure of the result, its progress lines on the run's
+    progress; a solve that stops short is a warning."""
+    with stage_listener(progress):
+        measured = api.inflated_volume(mesh, **plan["inflated_volume"])
+    if not measured["converged"]:
+        progress(f"warning: the inflation solves stopped at a residual of "
+                 f"{max(measured['residuals']):.2g} (converged at {measured['tolerance']:g}): "
+                 "the inflated volumes are not settled")
+    return measured
+
+
 def run_plan(plan, out_dir, progress=_console_progress, pictures=True):
     """Run a plan (a path or an already parsed dict) into out_dir; returns the report.
 
@@ -136,6 +148,8 @@ def run_plan(plan, out_dir, progress=_console_progress, pictures=True):
                       "steps": [step_summary(obj) for obj in steps],
                       "check": check, "solver_readiness": ready,
                       "warnings": warnings}
+            if plan.get("inflated_volume") is not None:
+                report["inflated_volume"] = _inflated_volume(mesh, plan, progress)
             outputs = _write_results(plan, doc, steps, report, out.staging, pictures, progress)
         finally:
             FreeCAD.closeDocument(doc.Name)

@@ -17,6 +17,7 @@ gradients early with a descent direction. The start is a pillow: each panel node
 off its panel by a height growing with its distance from the rim, so that the springs are
 taut from the first step.
 """
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -34,6 +35,7 @@ REFACTOR_AFTER = 10       # conjugate-gradient iterations past which the next st
 ARMIJO = 1e-4             # the share of the slope a step's energy must fall by
 ROUNDOFF = 1e-12          # relative: energy changes below it are rounding, not a rise
 FIRST_SHIFT = 1e-3        # a solve's first factorisation: its Hessian is seldom positive definite
+PROGRESS_EVERY = 5        # Newton steps between progress messages
 
 
 @dataclass(frozen=True)
@@ -82,10 +84,15 @@ def _step_length(bag, x, delta, energy, slope):
     return None
 
 
-def inflate(mesh, rest_lengths, spec=InflationSpec(), start=None):
+def _silent(message):
+    pass
+
+
+def inflate(mesh, rest_lengths, spec=InflationSpec(), start=None, progress=_silent):
     """The bag inflated from its reference with springs of the given rest lengths (one per
     unique edge, topology.unique_edges order): (volume mm^3, relative residual, Newton
-    steps, positions). `start`: positions to start from (default the pillow)."""
+    steps, positions). `start`: positions to start from (default the pillow); `progress`
+    gets a line every PROGRESS_EVERY Newton steps."""
     edges, _ = unique_edges(mesh.elements, mesh.n_nodes)
     bag = InflationEnergy(mesh.elements, mesh.n_nodes, edges, rest_lengths,
                           spec.membrane_stiffness, spec.pressure)
@@ -96,6 +103,9 @@ def inflate(mesh, rest_lengths, spec=InflationSpec(), start=None):
         residual = _relative_residual(grad, volume_grad, spec.pressure)
         if residual <= spec.tolerance or step == spec.max_steps:
             break
+        if step and step % PROGRESS_EVERY == 0:
+            progress(f"Newton step {step}, residual {residual:.2g} "
+                     f"(converged at {spec.tolerance:g})")
         if factor is None:
             factor = PositiveFactor(lambda shift: bag.hessian(positive, shift),
                                     bag.diagonal_scale(positive), relative_shift)
@@ -115,20 +125,27 @@ def inflate(mesh, rest_lengths, spec=InflationSpec(), start=None):
     return bag.volume(x), residual, step, x
 
 
-def inflated_volume_ratio(mesh, spec=InflationSpec()):
+def inflated_volume_ratio(mesh, spec=InflationSpec(), progress=_silent):
     """The paper's measure of a folded mesh: its bag inflated with rest lengths from the
     folded mesh over the same with rest lengths from the reference. A dict: both volumes
-    (litres), the ratio, each solve's relative residual and steps."""
+    (litres), the ratio, each solve's relative residual and steps, the seconds taken.
+    `progress` gets a line as each solve starts and every few Newton steps."""
+    started = time.perf_counter()
     edges, _ = unique_edges(mesh.elements, mesh.n_nodes)
     a, b = edges[:, 0], edges[:, 1]
     reference = np.linalg.norm(mesh.reference[a] - mesh.reference[b], axis=1)
     folded = np.linalg.norm(mesh.positions[a] - mesh.positions[b], axis=1)
-    v_ref, r_ref, s_ref, inflated = inflate(mesh, reference, spec)
+    progress(f"inflating the bag ({mesh.n_elements} elements) with rest lengths from the "
+             "reference")
+    v_ref, r_ref, s_ref, inflated = inflate(mesh, reference, spec, progress=progress)
     if np.allclose(folded, reference, rtol=1e-12, atol=0.0):     # an unfolded bag
         v_fold, r_fold, s_fold = v_ref, r_ref, s_ref
     else:
         # from the reference solve's equilibrium: the folded fabric's is near it
-        v_fold, r_fold, s_fold, _ = inflate(mesh, folded, spec, start=inflated)
+        progress("inflating the bag with rest lengths from the folded mesh")
+        v_fold, r_fold, s_fold, _ = inflate(mesh, folded, spec, start=inflated,
+                                            progress=progress)
     return {"reference_litres": v_ref / 1e6, "folded_litres": v_fold / 1e6,
             "ratio": v_fold / v_ref, "residuals": [r_ref, r_fold], "steps": [s_ref, s_fold],
-            "pressure_MPa": spec.pressure}
+            "converged": max(r_ref, r_fold) <= spec.tolerance, "tolerance": spec.tolerance,
+            "pressure_MPa": spec.pressure, "seconds": time.perf_counter() - started}

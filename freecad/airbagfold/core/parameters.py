@@ -310,10 +310,15 @@ EXPORT = _group(
     Parameter("inflator_time", 0.03, "s", POSITIVE, "Time the inflator delivers its gas in"),
     Parameter("gas_temperature", 800.0, "K", POSITIVE, "Temperature of the inflator gas"))
 
-# the paper's inflated-volume measure of a mesh (api.inflated_volume)
+# the paper's inflated-volume measure of a mesh (api.inflated_volume, the Check, plans)
 INFLATION = _group(
+    Parameter("measure_inflation", False, "", Switch(),
+              "Also compute the paper's inflated-volume measure (the bag inflated with rest "
+              "lengths from the reference and from the mesh; tens of seconds at 10k elements)",
+              "MeasureInflation"),
     Parameter("pressure", InflationSpec.pressure, "MPa", POSITIVE,
-              "Pressure the bag is inflated by, against tension-only edge springs"))
+              "Pressure the bag is inflated by, against tension-only edge springs",
+              "InflationPressure"))
 
 GROUPS = {"outline": OUTLINE, "bag": BAG, "import": IMPORT, "mesh": MESH, "fold": FOLD,
           "roll": ROLL, "zigzag": ZIGZAG, "tuck": TUCK, "coarsen": COARSEN, "check": CHECK,

@@ -281,15 +281,22 @@ def stage_listener(listen):
         _stage_listeners.remove(listen)
 
 
-def stage_messages(label):
-    """A progress(fraction, message) callback for long work that reports each stage: to
-    the stage listener if one is set, else to FreeCAD's console (the report view).  A
+def progress_lines(label):
+    """A progress(message) callback for long work: each line, prefixed by `label`, to the
+    stage listener if one is set, else to FreeCAD's console (the report view).  A
     recompute runs FreeCAD's own progress bar, one step per object, so a feature cannot
     drive one of its own."""
-    def report(fraction, message):
-        text = f"{label}: {message} ({fraction:.0%})"
+    def report(message):
+        text = f"{label}: {message}"
         if _stage_listeners:
             _stage_listeners[-1](text)
         else:
             FreeCAD.Console.PrintMessage(f"Airbag Fold: {text}\n")
     return report
+
+
+def stage_messages(label):
+    """A progress(fraction, message) callback for long work that reports each stage (as
+    progress_lines does, with the fraction done)."""
+    line = progress_lines(label)
+    return lambda fraction, message: line(f"{message} ({fraction:.0%})")

@@ -12,10 +12,12 @@ import FreeCAD
 import numpy as np
 
 from ..core.check import CheckSpec, check_mesh
-from ..core.parameters import CHECK
+from ..core.inflation import InflationSpec, inflated_volume_ratio
+from ..core.parameters import CHECK, INFLATION
 from ..core.quality_limits import ResultLimits, flat_time_step, solver_readiness
 from .base import (FeatureProxy, LayeredMeshStore, add_parameter_property, add_property,
-                   base_mesh, errors_named, property_value, upstream_bag_mesh)
+                   base_mesh, errors_named, progress_lines, property_value,
+                   upstream_bag_mesh)
 
 # (property, type, documentation, figure getter)
 RESULTS = (
@@ -80,6 +82,18 @@ RESULTS = (
     ("OffendingCount", "App::PropertyInteger", "Elements beyond a quality limit or "
      "intersecting", lambda f: f["offending_elements"]),
     ("ElementCount", "App::PropertyInteger", "Shell elements", lambda f: f["elements"]),
+    ("InflatedVolume", "App::PropertyFloat", "The paper's measure: litres the bag holds "
+     "inflated with rest lengths from this mesh (-1: not measured)",
+     lambda f: _inflated(f, "folded_litres")),
+    ("InflatedVolumeReference", "App::PropertyFloat", "Litres the same bag holds inflated "
+     "with rest lengths from the reference (-1: not measured)",
+     lambda f: _inflated(f, "reference_litres")),
+    ("InflatedVolumeRatio", "App::PropertyFloat", "InflatedVolume over "
+     "InflatedVolumeReference (the paper: 0.986 for its folder; -1: not measured)",
+     lambda f: _inflated(f, "ratio")),
+    ("InflationResidual", "App::PropertyFloat", "The inflation solves' largest relative "
+     "residual (converged at 1e-6; -1: not measured)",
+     lambda f: None if "inflated_volume" not in f else max(f["inflated_volume"]["residuals"])),
     ("CheckSeconds", "App::PropertyFloat", "Time the last check took (s)",
      lambda f: f["check_seconds"]),
 )
@@ -89,6 +103,15 @@ RESULTS = (
 PROPERTIES = {"E": ("App::PropertyFloat", "Fabric"), "rho": ("App::PropertyFloat", "Fabric"),
               "nu": ("App::PropertyFloat", "Fabric"),
               "clearance_separation": ("App::PropertyLength", "Check")}
+
+
+# the inflated-volume measure's parameters, in their own group
+INFLATION_PROPERTIES = {"measure_inflation": "App::PropertyBool", "pressure": "App::PropertyFloat"}
+
+
+def _inflated(figures, key):
+    measured = figures.get("inflated_volume")
+    return None if measured is None else measured[key]
 
 
 def _ready(figures, key):
@@ -104,6 +127,8 @@ class Check(FeatureProxy):
                      "The mesh to check: a BagMesh, Fold or Coarsen")
         for name, (type_id, group) in PROPERTIES.items():
             add_parameter_property(obj, type_id, CHECK[name], group)
+        for name, type_id in INFLATION_PROPERTIES.items():
+            add_parameter_property(obj, type_id, INFLATION[name], "Inflation")
         for name, kind, doc, _ in RESULTS:
             add_property(obj, kind, name, "Result", doc, read_only=True)
         add_property(obj, "App::PropertyVector", "Extent", "Result",
@@ -116,6 +141,12 @@ class Check(FeatureProxy):
 
     def spec(self, obj):
         return CheckSpec(**{name: property_value(obj, CHECK[name]) for name in PROPERTIES})
+
+    def inflation_spec(self, obj):
+        """The InflationSpec to measure with, or None when MeasureInflation is off."""
+        if not property_value(obj, INFLATION["measure_inflation"]):
+            return None
+        return InflationSpec(pressure=property_value(obj, INFLATION["pressure"]))
 
     def execute(self, obj):
         mesh = base_mesh(obj)
@@ -136,6 +167,16 @@ class Check(FeatureProxy):
                     f"would add {added:.3g} % of the mass (limit {limits.added_mass_percent:g} "
                     f"%); a Coarsen after {obj.Base.Label} removes most of the short "
                     "elements\n")
+        inflation = self.inflation_spec(obj)
+        if inflation is not None:
+            with errors_named(obj):
+                measured = inflated_volume_ratio(mesh, inflation, progress_lines(obj.Label))
+            figures["inflated_volume"] = measured
+            if not measured["converged"]:
+                FreeCAD.Console.PrintWarning(
+                    f"{obj.Label}: the inflation solves stopped at a residual of "
+                    f"{max(measured['residuals']):.2g} (converged at {inflation.tolerance:g}): "
+                    "the inflated volumes are not settled\n")
         figures["check_seconds"] = time.perf_counter() - started
         for name, _, _, get in RESULTS:
             value = get(figures)

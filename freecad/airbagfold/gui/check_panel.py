@@ -51,7 +51,18 @@ def table_rows(report):
         ("Worst offending (element ids)", ", ".join(
             map(str, report.get("offending_element_ids", [])[:8])) or "-"),
         ("Vent holes (open)", str(report.get("vents", 0))),
-    ]
+    ] + _inflation_rows(report.get("inflated_volume"))
+
+
+def _inflation_rows(measured):
+    """The inflated-volume measure's rows, when the Check measured it."""
+    if not measured:
+        return []
+    state = "converged" if measured["converged"] else "not converged"
+    return [("Inflated volume, folded / reference",
+             f"{measured['folded_litres']:.2f} / {measured['reference_litres']:.2f} L "
+             f"(ratio {measured['ratio']:.4f})"),
+            ("Inflation residual", f"{max(measured['residuals']):.2g} ({state})")]
 
 
 def histogram_png(mesh, spec, path):
