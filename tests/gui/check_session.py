@@ -107,8 +107,26 @@ def run():
     after = screenshot(os.path.join(OUT, "check_after_close.png"))
     changed = changed_share(shot, after)
     check("highlight_shown_then_cleared", changed > 1e-4, changed)
+    inflation_rows(doc, chk)
     FreeCAD.closeDocument(doc.Name)
     old_gui_document()
+
+
+def inflation_rows(doc, chk):
+    """MeasureInflation switched on in the property editor's place: the recomputed Check's
+    panel shows the inflated volumes and the solves' residual."""
+    chk.MeasureInflation = True
+    doc.recompute()
+    chk.ViewObject.Proxy.doubleClicked(chk.ViewObject)
+    QtGui.QApplication.processEvents()
+    table = chk.ViewObject.Proxy.panel.form.findChild(QtGui.QTableWidget, "CheckTable")
+    rows = {table.item(r, 0).text(): table.item(r, 1).text() for r in range(table.rowCount())}
+    shown = rows.get("Inflated volume, folded / reference", "")
+    check("inflation_rows", chk.InflatedVolumeRatio > 0
+          and f"ratio {chk.InflatedVolumeRatio:.4f}" in shown
+          and "(converged)" in rows.get("Inflation residual", ""), (shown, rows.keys()))
+    chk.ViewObject.Proxy.panel.accept()
+    QtGui.QApplication.processEvents()
 
 
 def old_gui_document():
