@@ -105,7 +105,7 @@ def inflate(mesh, rest_lengths, spec=InflationSpec(), start=None, progress=_sile
             break
         if step and step % PROGRESS_EVERY == 0:
             progress(f"Newton step {step}, residual {residual:.2g} "
-                     f"(converged at {spec.tolerance:g})")
+                     f"(converged at {spec.tolerance:g}), volume {bag.volume(x) / 1e6:.4f} L")
         if factor is None:
             factor = PositiveFactor(lambda shift: bag.hessian(positive, shift),
                                     bag.diagonal_scale(positive), relative_shift)
