@@ -86,6 +86,15 @@ def run():
     check("table_self_intersections", rows.get("Self-intersections") == str(chk.SelfIntersections))
     check("table_time_step", rows.get("Explicit time step (least)") == f"{chk.MinTimeStep:.4g} s",
           rows.get("Explicit time step (least)"))
+    check("table_fidelity", rows.get("Largest stretch") == f"{chk.MaxStretch:.4g} %"
+          and rows.get("Mass scaling to it adds") == f"{chk.AddedMass:.3g} % of the mass",
+          (rows.get("Largest stretch"), rows.get("Mass scaling to it adds")))
+    picture = panel.form.findChild(QtGui.QLabel, "CheckStrainPicture")
+    pix = picture.pixmap()
+    check("strain_picture_shown", pix is not None and pix.width() >= 500 and pix.height() >= 350,
+          None if pix is None else (pix.width(), pix.height()))
+    if panel.strain_png:
+        QtGui.QPixmap(panel.strain_png).save(os.path.join(OUT, "check_strain.png"))
     plot = panel.form.findChild(QtGui.QLabel, "CheckHistogram")
     pix = plot.pixmap()
     check("histogram_shown", pix is not None and pix.width() > 300 and pix.height() > 150,

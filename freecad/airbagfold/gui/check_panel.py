@@ -11,6 +11,7 @@ from ..core.check import element_figures
 from ..core.vents import open_vents
 from ..features.base import LayeredMeshStore
 from ..features.check import stored_report
+from ..io.render import render_png
 
 HIGHLIGHT = (1.0, 0.15, 0.1)     # offending elements in red on the fabric blue
 
@@ -51,7 +52,29 @@ def table_rows(report):
         ("Worst offending (element ids)", ", ".join(
             map(str, report.get("offending_element_ids", [])[:8])) or "-"),
         ("Vent holes (open)", str(report.get("vents", 0))),
-    ] + _inflation_rows(report.get("inflated_volume"))
+    ] + _fidelity_rows(report.get("fidelity")) + _readiness_rows(
+        report.get("solver_readiness")) + _inflation_rows(report.get("inflated_volume"))
+
+
+def _fidelity_rows(fidelity):
+    """Signed strain as the analyst judges a fold: stretch apart, the fabric's shares."""
+    if not fidelity:
+        return []
+    shares = fidelity["fabric_area_share_percent"]
+    return [("Largest stretch", f"{fidelity['stretch_max_percent']:.4g} %"),
+            ("99th percentile |strain|", f"{fidelity['abs_p99_percent']:.4g} %"),
+            ("Fabric with an edge > 1 % / > 5 %",
+             f"{shares['over_1_percent']:.3g} % / {shares['over_5_percent']:.3g} % of the area"),
+            ("Fabric stretched > 1 %", f"{shares['stretched_over_1_percent']:.3g} % of the area")]
+
+
+def _readiness_rows(ready):
+    """The time step the mesh forces against the flat bag's, and the mass scaling cost."""
+    if not ready:
+        return []
+    return [("Time step, flat bag", f"{ready['flat_time_step_s']:.4g} s"),
+            ("Elements below the flat bag's", str(ready["elements_below_flat"])),
+            ("Mass scaling to it adds", f"{ready['added_mass_percent']:.3g} % of the mass")]
 
 
 def _inflation_rows(measured):
@@ -117,7 +140,9 @@ class CheckTaskPanel:
                 item.setFlags(item.flags() & ~QtCore.Qt.ItemIsEditable)
                 self.table.setItem(r, c, item)
         self.table.resizeColumnsToContents()
+        self.table.setMinimumHeight(300)         # the figures first: a dozen rows in view
         layout.addWidget(self.table)
+        pictures = QtGui.QTabWidget(self.form)
         self.plot = QtGui.QLabel(self.form)
         self.plot.setObjectName("CheckHistogram")
         self.png = None
@@ -127,7 +152,19 @@ class CheckTaskPanel:
             self.png = histogram_png(mesh, obj.Proxy.spec(obj),
                                      os.path.join(folder, "histogram.png"))
             self.plot.setPixmap(QtGui.QPixmap(self.png))
-        layout.addWidget(self.plot)
+        # where the fabric is strained: blue compression, red stretch (as the plan's pictures)
+        self.strain = QtGui.QLabel(self.form)
+        self.strain.setObjectName("CheckStrainPicture")
+        self.strain_png = None
+        if mesh is not None:
+            self.strain_png = render_png(mesh, os.path.join(folder, "strain.png"),
+                                         title=obj.Base.Label, z_scale=5.0,
+                                         size_px=(900, 640), colour_by="strain")
+            self.strain.setPixmap(QtGui.QPixmap(self.strain_png).scaledToWidth(
+                540, QtCore.Qt.SmoothTransformation))
+        pictures.addTab(self.strain, "Signed strain")
+        pictures.addTab(self.plot, "Sizes and time steps")
+        layout.addWidget(pictures)
         self.highlighted = highlight(obj, True)
 
     def _close(self):
