@@ -52,7 +52,8 @@ def main(argv=None):
                      help="exit with status 3 when the result exceeds a quality limit (the "
                           "results are written all the same)")
     table = sub.add_parser("paper-table",
-                           help="print a run's areas beside the paper's case study")
+                           help="print a run's areas (and inflated volumes, when measured) "
+                                "beside the paper's case study")
     table.add_argument("report", help="report.json written by 'run'")
     args = parser.parse_args(argv)
 
