@@ -9,8 +9,8 @@ apart from x = -260, each on the flat bag (core/fold_sequence, the penetration c
 and prints the time per simple fold, the total, the lines placed, the layers, the area
 change, the largest edge stretch and compression (signed edge strain, every kind), the rim's
 largest stretch and the share of fabric with an edge strained over 1 %.  The roll is run
-with the default margin (none, the tightest the placement allows) and with 2 mm, the
-default before 2026-12-20 (rim 11.6 % against 4.0 %, over 1 % 15.1 % against 15.9 %).
+with the default margin (0.5 mm) and with none and 2 mm, the defaults before (at 10 mm: rim
+4.0 % and 11.6 %, over 1 % 15.9 % and 15.1 %; 0.5 mm meets both of issue 17's 10 % and 15 %).
 """
 import json
 import os
@@ -33,6 +33,9 @@ def sequences():
         "roll, 5 turns from x = 260": lambda mesh, progress: roll(
             mesh, RollSpec(FoldSpec((260.0, 0.0), Y, 4.0, "right", "clockwise"), turns=5),
             progress),
+        "roll, 5 turns from x = 260, margin 0": lambda mesh, progress: roll(
+            mesh, RollSpec(FoldSpec((260.0, 0.0), Y, 4.0, "right", "clockwise"), turns=5,
+                           margin=0.0), progress),
         "roll, 5 turns from x = 260, margin 2": lambda mesh, progress: roll(
             mesh, RollSpec(FoldSpec((260.0, 0.0), Y, 4.0, "right", "clockwise"), turns=5,
                            margin=2.0), progress),

@@ -92,30 +92,26 @@ BOTH = ("roll", "zigzag")
 
 @pytest.mark.parametrize("kind", BOTH)
 def test_little_fabric_strained_over_5_percent(disc, kind):
-    assert disc[kind][2]["share_over_5"] <= 1.0            # roll 0.05 %, zigzag 0.19 %
+    assert disc[kind][2]["share_over_5"] <= 1.0            # roll 0.12 %, zigzag 0.18 %
 
 
 @pytest.mark.parametrize("kind", BOTH)
 def test_no_edge_stretched_over_30_percent(disc, kind):
-    assert disc[kind][2]["stretch_max"] <= 30.0            # roll 12.2 %, zigzag 13.3 %
+    assert disc[kind][2]["stretch_max"] <= 30.0            # roll 12.8 %, zigzag 13.3 %
 
 
 @pytest.mark.parametrize("kind", BOTH)
 def test_strain_p99_at_most_5_percent(disc, kind):
-    assert disc[kind][2]["abs_p99"] <= 5.0                 # roll 2.2 %, zigzag 3.0 %
+    assert disc[kind][2]["abs_p99"] <= 5.0                 # roll 2.7 %, zigzag 2.9 %
 
 
-@pytest.mark.parametrize("kind", [
-    pytest.param("roll", marks=_target("fabric with an edge |e| > 1 %", "15 % of the area",
-                                       "15.9 % on the five-turn roll (15.1 % with a "
-                                       "margin of 2 mm, whose rim stretched 11.6 %)")),
-    "zigzag"])                                             # zigzag 12.6 %
-def test_most_fabric_strained_under_1_percent(disc, kind):
+@pytest.mark.parametrize("kind", BOTH)                   # roll 14.6 % (margin 0.5;
+def test_most_fabric_strained_under_1_percent(disc, kind):  # 0: 15.9 %), zigzag 12.6 %
     assert disc[kind][2]["share_over_1"] <= 15.0
 
 
 @pytest.mark.parametrize("kind", [
-    "roll",                                                # 4.0 % (margin 0)
+    "roll",                                                # 7.7 % (margin 0.5; 2: 11.6 %)
     pytest.param("zigzag", marks=_target("stretch of the rim part's edges", "10 %",
                                          "12.4 % where the pleats' bends cross the rim"))])
 def test_rim_stretched_at_most_10_percent(disc, kind):

@@ -18,7 +18,7 @@ from .sequence import SequenceResult, turn
 
 DEFAULT_TURNS = 3
 MAX_TURNS = 32
-DEFAULT_MARGIN = 0.0        # mm of flat fabric left between a bend's take and the package
+DEFAULT_MARGIN = 0.5        # mm of flat fabric left between a bend's take and the package
 
 
 @dataclass
