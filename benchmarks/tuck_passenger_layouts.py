@@ -35,16 +35,23 @@ def zigzag_y(width, y, pitch, count):
             "sense": "anticlockwise", "zigzag": {"pitch": pitch, "count": count}}
 
 
+def zigzag_from_minus_y(y, pitch, count, width=4):
+    """A zigzag across y from the y = -250 edge, under the bottom first (its last fold
+    under the bottom when the count is odd: the far face from a roll over the top)."""
+    return {"point": [0, y], "direction": [1, 0], "width": width, "side": "right",
+            "sense": "anticlockwise", "zigzag": {"pitch": pitch, "count": count}}
+
+
 def roll_y(y, width, turns, margin):
     """A roll across y from the y = 250 edge (lines along x, across the tucks')."""
     return {"point": [0, y], "direction": [1, 0], "width": width, "side": "left",
             "sense": "anticlockwise", "roll": {"turns": turns, "margin": margin}}
 
 
-def roll_x(x, turns):
+def roll_x(x, turns, width=4, margin=2):
     """A roll across x from the tucked x = 200 edge (lines parallel to the tucks')."""
-    return {"point": [x, 0], "direction": [0, 1], "width": 4, "side": "right",
-            "sense": "clockwise", "roll": {"turns": turns, "margin": 2}}
+    return {"point": [x, 0], "direction": [0, 1], "width": width, "side": "right",
+            "sense": "clockwise", "roll": {"turns": turns, "margin": margin}}
 
 
 LAYOUTS = {
@@ -54,6 +61,36 @@ LAYOUTS = {
     "zigzag 1 mm, roll from y=150, 3 turns, margin 10": TUCKS + [zigzag_x(1), roll_y(150, 4, 3, 10)],
     "zigzag 1 mm, roll from y=175, 4 turns width 2": TUCKS + [zigzag_x(1), roll_y(175, 2, 4, 2)],
     "zigzag 1 mm, roll from y=200, 4 turns": TUCKS + [zigzag_x(1), roll_y(200, 4, 4, 2)],
+    "zigzag 1 mm, roll from y=180, 4 turns, margin 0.5": TUCKS + [zigzag_x(1),
+                                                                  roll_y(180, 4, 4, 0.5)],
+    "zigzag 1 mm, roll from y=180, 4 turns of width 1, margin 0.5":
+        TUCKS + [zigzag_x(1), roll_y(180, 1, 4, 0.5)],
+    "zigzag 1 mm, roll from y=200, 2 turns, margin 0.5": TUCKS + [zigzag_x(1),
+                                                                  roll_y(200, 4, 2, 0.5)],
+    "zigzag 1 mm, roll from y=200, 2 turns; zigzag across y, 3 of pitch 100 from y=20":
+        TUCKS + [zigzag_x(1), roll_y(200, 4, 2, 0.5), zigzag_y(4, 20, 100, 3)],
+    "zigzag 1 mm, roll from y=200, 2 turns; zigzag across y, 3 of pitch 100 from y=40":
+        TUCKS + [zigzag_x(1), roll_y(200, 4, 2, 0.5), zigzag_y(4, 40, 100, 3)],
+    "zigzag 1 mm, roll from y=200, 2 turns; zigzag from y=-250, 3 of pitch 100":
+        TUCKS + [zigzag_x(1), roll_y(200, 4, 2, 0.5), zigzag_from_minus_y(-150, 100, 3)],
+    "zigzag 1 mm, roll from y=180, 2 turns, margin 2; zigzag from y=-250, 3 of pitch 95":
+        TUCKS + [zigzag_x(1), roll_y(180, 4, 2, 2), zigzag_from_minus_y(-195, 95, 3)],
+    "zigzag across y, 4 of pitch 100; roll across x, 2 turns":
+        TUCKS + [zigzag_y(4, 150, 100, 4), roll_x(100, 2)],
+    "zigzag across y, 4 of pitch 100; roll across x, 2 turns of width 8, margin 10":
+        TUCKS + [zigzag_y(4, 150, 100, 4), roll_x(100, 2, 8, 10)],
+    "zigzag across y, 4 of pitch 100, bends 1 mm; roll across x, 2 turns":
+        TUCKS + [zigzag_y(1, 150, 100, 4), roll_x(100, 2)],
+    "roll across x, 2 turns; zigzag across y, 4 of pitch 100, bends 12 mm":
+        TUCKS + [roll_x(100, 2), zigzag_y(12, 150, 100, 4)],
+    "roll across x, 2 turns; zigzag across y, 4 of pitch 100 from y=160, bends 12 mm":
+        TUCKS + [roll_x(100, 2), zigzag_y(12, 160, 100, 4)],
+    "roll across x, 2 turns; zigzag across y, 4 of pitch 100, bends 16 mm":
+        TUCKS + [roll_x(100, 2), zigzag_y(16, 150, 100, 4)],
+    "roll across x, 2 turns of width 2, margin 0.5; zigzag across y, 4 of pitch 100, "
+    "bends 12 mm": TUCKS + [roll_x(100, 2, 2, 0.5), zigzag_y(12, 150, 100, 4)],
+    "zigzag 1 mm; zigzag across y, 4 of pitch 100": TUCKS + [zigzag_x(1),
+                                                           zigzag_y(4, 150, 100, 4)],
     "roll across x (parallel to the tucks), 3 turns; zigzag across y, 2 of pitch 170":
         TUCKS + [roll_x(115, 3), zigzag_y(4, 90, 170, 2)],
     "roll across x, 2 turns; zigzag across y, 4 of pitch 100":

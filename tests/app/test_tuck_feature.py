@@ -211,7 +211,9 @@ def test_the_passenger_bag_example_plan_is_sound_on_the_deck(passenger):
                    "70, 85, 104 and 135 mm, lines at y = 180, 95.4, -8.2, -143.2: a turn "
                    "must take the fabric its bend needs around the package, pi times its "
                    "radius, plus the margin; from y = 200, or from y = 175 at 2 mm width, the "
-                   "fourth turn is refused)")
+                   "fourth turn is refused; a short roll and a zigzag across y give 201 x "
+                   "115 mm at a largest stretch of 289 %, benchmarks/"
+                   "tuck_passenger_layouts.py)")
 def test_the_passenger_bag_packs_to_about_200_by_100(passenger):
     nodes = passenger[1][0]
     points = np.array(list(nodes.values()))
