@@ -75,6 +75,9 @@ LAYOUTS = {
         TUCKS + [zigzag_x(1), roll_y(200, 4, 2, 0.5), zigzag_from_minus_y(-150, 100, 3)],
     "zigzag 1 mm, roll from y=180, 2 turns, margin 2; zigzag from y=-250, 3 of pitch 95":
         TUCKS + [zigzag_x(1), roll_y(180, 4, 2, 2), zigzag_from_minus_y(-195, 95, 3)],
+    "tucks+zigzag across y, 4 of pitch 100": TUCKS + [zigzag_y(4, 150, 100, 4)],
+    "zigzag across y, 4 of pitch 100; roll across x, 1 turn at x=0":
+        TUCKS + [zigzag_y(4, 150, 100, 4), roll_x(0, 1)],
     "zigzag across y, 4 of pitch 100; roll across x, 2 turns":
         TUCKS + [zigzag_y(4, 150, 100, 4), roll_x(100, 2)],
     "zigzag across y, 4 of pitch 100; roll across x, 2 turns of width 8, margin 10":
