@@ -3,7 +3,7 @@ then strips collapsed (strips), merges (merge) in rounds with slivers relocated 
 them (relocate), triangles joined (joining), and the whole done again with nodes held
 where the result intersects itself.
 """
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -110,8 +110,7 @@ def coarsen(mesh, spec, check_penetration=True, mesh_scripts=None, progress=None
 def _coarsen_once(mesh, source, spec, frozen, report):
     """Strips, rounds of merges and relocation, joins: one attempt on mesh with the
     frozen nodes held.  report(round, message) hears of each round of merges."""
-    work = WorkingMesh(mesh.positions, mesh.reference, mesh.elements.copy(),
-                       mesh.part.copy(), mesh.kind.copy())
+    work = WorkingMesh.of(mesh)
     strips = 0
     # strips and merges keep a whole mesh whole: each then judges only the edges it changes
     whole = not bad_elements(work.elements, work.n_nodes).any()
@@ -133,7 +132,8 @@ def _coarsen_once(mesh, source, spec, frozen, report):
         movable, line = movable_nodes(work, frozen)
         pos, ref, now = relocate(work.positions, work.reference, work.elements, movable, line,
                                  STAR_SHORT * spec.target_size, source)
-        work = WorkingMesh(pos, ref, work.elements, work.part, work.kind)
+        # relocation slides nodes within their surface: the deviations stay
+        work = replace(work, positions=pos, reference=ref)
         moved |= now
         ring = now[corner_nodes(work.elements)].any(axis=1)
         dirty[corner_nodes(work.elements[ring]).ravel()] = True

@@ -21,13 +21,23 @@ class WorkingMesh:
     elements: np.ndarray        # (m, 4), -1 in column 3 for triangles
     part: np.ndarray            # (m,)
     kind: np.ndarray            # (m,)
+    # (m,) mm, per element, a bound on how far the input nodes its merges removed lie
+    # from it: the merges' distances added up (merge.check_merges keeps it within the
+    # tolerance, so that merges in a row do not carry the surface further away)
+    deviation: np.ndarray
+
+    @classmethod
+    def of(cls, mesh):
+        """The working copy of a LayeredMesh, every element on the input surface."""
+        return cls(mesh.positions, mesh.reference, mesh.elements.copy(), mesh.part.copy(),
+                   mesh.kind.copy(), np.zeros(mesh.n_elements))
 
     @property
     def n_nodes(self):
         return len(self.positions)
 
-    def with_elements(self, elements, part, kind):
-        return replace(self, elements=elements, part=part, kind=kind)
+    def with_elements(self, elements, part, kind, deviation):
+        return replace(self, elements=elements, part=part, kind=kind, deviation=deviation)
 
     def groups(self):
         """Per element, its part and kind family in one number: a feature line separates

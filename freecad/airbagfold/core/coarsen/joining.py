@@ -70,7 +70,9 @@ def join_triangles(work, tolerance):
     out[tri[ti[win]]] = quad[win]
     kind = kind.copy()          # a bend quad joined from a transient bend is transient
     kind[tri[ti[win]]] = np.maximum(kind[tri[ti[win]]], kind[tri[tj[win]]])
+    deviation = work.deviation.copy()  # the quad split along 0-2 is the two triangles
+    deviation[tri[ti[win]]] = np.maximum(deviation[tri[ti[win]]], deviation[tri[tj[win]]])
     keep = np.ones(len(el), dtype=bool)
     keep[tri[tj[win]]] = False
-    return work.with_elements(out[keep], part[keep], kind[keep])
+    return work.with_elements(out[keep], part[keep], kind[keep], deviation[keep])
 

@@ -36,6 +36,7 @@ class MergeTrial:
     star_nodes: np.ndarray      # per row, (k, 4) that element's nodes, cyclic
     new_elements: np.ndarray    # per row, the element the merge makes of it
     alive: np.ndarray           # per row, False where the element vanishes
+    deviation: np.ndarray       # per candidate, the bound its new elements carry (mm)
 
 
 def merge_passes(work, spec, frozen, dirty, settle, whole=None):
@@ -86,16 +87,19 @@ def merge_pass(work, spec, skip, whole=False):
         chosen[win] = True
         rows = chosen[ci]
         out = el.copy()
+        deviation = work.deviation.copy()
         keep = np.ones(len(el), dtype=bool)
         changed = trial.star_element[rows]
         keep[changed[~trial.alive[rows]]] = False
         out[changed[trial.alive[rows]]] = trial.new_elements[rows & trial.alive]
-        out = out[keep]
+        deviation[changed[trial.alive[rows]]] = trial.deviation[ci[rows & trial.alive]]
+        out, deviation = out[keep], deviation[keep]
         touched = np.zeros(n_nodes, dtype=bool)
         touched[nodes_of_star[rows].ravel()] = True
         bad = bad_elements(out, n_nodes, near=touched if whole else None)
         if not bad.any():
-            return work.with_elements(out, work.part[keep], work.kind[keep]), touched
+            return (work.with_elements(out, work.part[keep], work.kind[keep], deviation),
+                    touched)
         bad_nodes = np.zeros(n_nodes, dtype=bool)
         corners = out[bad]
         bad_nodes[corners[corners >= 0]] = True
@@ -243,12 +247,20 @@ def check_merges(work, cand, stars, lines, spec):
     tests["normal"] = per(bad.astype(float), nci, np.maximum, 0.0) == 0
     # the new elements of a star turn no more than a bend row does
     tests["rows"] = _star_turn_ok(m_new.normal, nci, len(cand), np.pi / spec.bend_rows)
-    # geometric tolerance: the removed node lies on the new surface (worked out for the
+    # geometric tolerance: the removed node lies on the new surface within what the
+    # star's elements have left of the tolerance (the input nodes earlier merges removed
+    # lie within their deviation of the old star, which lies within the removed node's
+    # distance of the new one), so the coarse surface stays within the tolerance of
+    # every input node however many merges follow one another (worked out for the
     # candidates that pass every other test only: the distances are the dearest test)
-    rest = np.logical_and.reduce(list(tests.values()))[nci]
-    tests["tolerance"] = _distance_to_star(pos, ne[rest], nci[rest], a,
-                                           len(cand)) <= spec.tolerance
-    return MergeTrial(tests, ci, e, old, new_el, alive)
+    passing = np.logical_and.reduce(list(tests.values()))
+    rest = passing[nci]
+    deviation = (_distance_to_star(pos, ne[rest], nci[rest],
+                                   _old_star_samples(pos, old, a, ci, passing[ci]),
+                                   len(cand))
+                 + per(work.deviation[e], ci, np.maximum, 0.0))
+    tests["tolerance"] = deviation <= spec.tolerance
+    return MergeTrial(tests, ci, e, old, new_el, alive, deviation)
 
 
 def _scaling_mass(metrics, length):
@@ -272,19 +284,50 @@ def _star_turn_ok(normals, nci, n_cand, limit):
     return worst >= np.cos(limit) - 1e-9
 
 
-def _distance_to_star(pos, new_el, nci, a, n_cand):
-    """Least distance from each candidate's removed node to its new elements."""
+def _old_star_samples(pos, old, a, ci, rows):
+    """Points of the old stars, as (points (k, 3), their candidate): each removed node,
+    and per element of its star the centroid and the midpoints of its sides at the node
+    (the old star's farthest points from the new one: at the node, or on a curved star
+    across its elements)."""
+    old, owner = old[rows], ci[rows]
+    at = old == a[owner][:, None]
+    k = np.argmax(at, axis=1)
+    row = np.arange(len(old))
+    centre = pos[old].mean(axis=1)
+    node = pos[old[row, k]]
+    before = 0.5 * (node + pos[old[row, (k + 3) % 4]])
+    after = 0.5 * (node + pos[old[row, (k + 1) % 4]])
+    points = np.concatenate([node, centre, before, after])
+    return points, np.tile(owner, 4)
+
+
+def _distance_to_star(pos, new_el, nci, samples, n_cand):
+    """Per candidate, the largest distance of its sample points (points, candidate) from
+    its new elements (each point's least distance to them): how far the new star lies
+    from the old one."""
     out = np.full(n_cand, np.inf)
+    points, point_owner = samples
     if len(new_el) == 0:
         return out
     quad = new_el[:, 3] >= 0
     tris = np.concatenate([new_el[:, :3], new_el[quad][:, [0, 2, 3]]])
     owner = np.concatenate([nci, nci[quad]])
-    x = pos[a[owner]].T
-    v = pos[tris].transpose(1, 2, 0)
-    q, _ = closest_points_on_triangles(x, v)
-    d = np.linalg.norm(q - x, axis=0)
-    np.minimum.at(out, owner, d)
+    order = np.argsort(owner, kind="stable")
+    tris, owner = tris[order], owner[order]
+    start = np.searchsorted(owner, np.arange(n_cand + 1))
+    count = (start[1:] - start[:-1])[point_owner]
+    point = np.repeat(np.arange(len(points)), count)
+    offset = np.arange(len(point)) - np.repeat(np.cumsum(count) - count, count)
+    tri = tris[np.repeat(start[:-1][point_owner], count) + offset]
+    x = points[point].T
+    q, _ = closest_points_on_triangles(x, pos[tri].transpose(1, 2, 0))
+    least = np.full(len(points), np.inf)
+    np.minimum.at(least, point, np.linalg.norm(q - x, axis=0))
+    has = count > 0
+    worst = np.full(n_cand, -np.inf)
+    np.maximum.at(worst, point_owner[has], least[has])
+    hit = worst > -np.inf
+    out[hit] = worst[hit]
     return out
 
 

@@ -64,7 +64,10 @@ def strip_pass(work, spec, frozen, whole=False):
         near[corner_nodes(el[moved[corner_nodes(el)].any(axis=1)]).ravel()] = True
     if bad_elements(new_el, work.n_nodes, near).any():   # a strip that breaks the edges: none at all
         return work, 0
-    return work.with_elements(new_el, work.part[keep], work.kind[keep]), done
+    # (strips collapse before any merge, where every deviation is still 0; a collapse
+    # keeps its elements' normals within NORMAL_COS)
+    return work.with_elements(new_el, work.part[keep], work.kind[keep],
+                              work.deviation[keep]), done
 
 
 def _ring_collapses(el, c4, rings):
