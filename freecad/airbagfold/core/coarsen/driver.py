@@ -16,6 +16,8 @@ from ..layered_mesh import KIND_FLAT, KIND_TRANSIENT, LayeredMesh
 from ..relocate import SourceMap, relocate
 from .elements import WorkingMesh, bad_elements, corner_nodes
 from .features import movable_nodes
+from .flips import flip_passes
+from .smoothing import smooth_passes
 from .joining import join_triangles
 from .merge import merge_passes
 from .strips import strip_pass
@@ -134,9 +136,18 @@ def _coarsen_once(mesh, source, spec, frozen, report):
                                  STAR_SHORT * spec.target_size, source)
         # relocation slides nodes within their surface: the deviations stay
         work = replace(work, positions=pos, reference=ref)
+        # and slivers on curved fabric, within the deviation budget
+        work, curved = smooth_passes(work, spec, frozen)
+        now |= curved
         moved |= now
         ring = now[corner_nodes(work.elements)].any(axis=1)
         dirty[corner_nodes(work.elements[ring]).ravel()] = True
+    # slivers no merge clears: their triangles' sides flipped, then merges again there
+    work, flips = flip_passes(work, spec, frozen)
+    if flips:
+        work, count, _ = merge_passes(work, spec, frozen, np.ones(work.n_nodes, dtype=bool),
+                                      True, whole)
+        passes += count
     work = join_triangles(work, spec.tolerance)
     kind = _strained_flats_transient(work)
     pos, ref, el, nodes = _compact(work.positions, work.reference, work.elements)

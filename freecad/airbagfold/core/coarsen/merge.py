@@ -199,8 +199,8 @@ def check_merges(work, cand, stars, lines, spec):
     has_speck = cl_old < SPECK_FACTOR * spec.target_size
     sliver = SLIVER_FACTOR * spec.target_size
     cheaper = (has_speck & (cl_new >= 0.5 * cl_old)
-               & (SPECK_CHEAPER * per(_scaling_mass(m_new, sliver), nci, np.add, 0.0)
-                  <= per(_scaling_mass(m_old, sliver), ci, np.add, 0.0)))
+               & (SPECK_CHEAPER * per(scaling_mass(m_new, sliver), nci, np.add, 0.0)
+                  <= per(scaling_mass(m_old, sliver), ci, np.add, 0.0)))
     speck = (has_speck & (cl_new >= RESCUE_GAIN * cl_old)) | cheaper
     strong |= speck
     longest = per(m_new.ref_side, nci, np.maximum, 0.0)
@@ -255,15 +255,15 @@ def check_merges(work, cand, stars, lines, spec):
     # candidates that pass every other test only: the distances are the dearest test)
     passing = np.logical_and.reduce(list(tests.values()))
     rest = passing[nci]
-    deviation = (_distance_to_star(pos, ne[rest], nci[rest],
-                                   _old_star_samples(pos, old, a, ci, passing[ci]),
+    deviation = (distance_to_star(pos, ne[rest], nci[rest],
+                                   star_samples(pos, old, a, ci, passing[ci]),
                                    len(cand))
                  + per(work.deviation[e], ci, np.maximum, 0.0))
     tests["tolerance"] = deviation <= spec.tolerance
     return MergeTrial(tests, ci, e, old, new_el, alive, deviation)
 
 
-def _scaling_mass(metrics, length):
+def scaling_mass(metrics, length):
     """Per element, the mass (as reference area) that mass scaling to the time step of
     an element `length` mm long adds to it: 0 where it is not shorter."""
     short = np.minimum(length / np.maximum(metrics.length, 1e-300), 1e150)
@@ -284,7 +284,7 @@ def _star_turn_ok(normals, nci, n_cand, limit):
     return worst >= np.cos(limit) - 1e-9
 
 
-def _old_star_samples(pos, old, a, ci, rows):
+def star_samples(pos, old, a, ci, rows):
     """Points of the old stars, as (points (k, 3), their candidate): each removed node,
     and per element of its star the centroid and the midpoints of its sides at the node
     (the old star's farthest points from the new one: at the node, or on a curved star
@@ -301,7 +301,7 @@ def _old_star_samples(pos, old, a, ci, rows):
     return points, np.tile(owner, 4)
 
 
-def _distance_to_star(pos, new_el, nci, samples, n_cand):
+def distance_to_star(pos, new_el, nci, samples, n_cand):
     """Per candidate, the largest distance of its sample points (points, candidate) from
     its new elements (each point's least distance to them): how far the new star lies
     from the old one."""
