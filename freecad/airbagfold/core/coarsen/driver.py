@@ -18,6 +18,7 @@ from .elements import WorkingMesh, bad_elements, corner_nodes
 from .features import movable_nodes
 from .flips import flip_passes
 from .smoothing import smooth_passes
+from .surface import held_where_moved, input_holders
 from .joining import join_triangles
 from .merge import merge_passes
 from .strips import strip_pass
@@ -70,6 +71,8 @@ def coarsen(mesh, spec, check_penetration=True, mesh_scripts=None, progress=None
             progress=lambda fraction, message: report(REMESH_SHARE * fraction, message))
     # references of relocated nodes come from the input, where the map is known
     source = SourceMap(original.positions, original.reference, original.elements)
+    # the input nodes the re-mesh removed: the coarse surface must stay near them too
+    input_held = input_holders(original, mesh, remeshed["input_node"])
     frozen = np.zeros(mesh.n_nodes, dtype=bool)
     for attempt in range(MAX_ATTEMPTS):
         # each attempt after a penetration takes half the share left
@@ -78,7 +81,7 @@ def coarsen(mesh, spec, check_penetration=True, mesh_scripts=None, progress=None
         if attempt:
             report(start, f"the result penetrates: merging again with {int(frozen.sum())} "
                           f"nodes held (attempt {attempt + 1} of {MAX_ATTEMPTS})")
-        result = _coarsen_once(mesh, source, spec, frozen, lambda round_, message: report(
+        result = _coarsen_once(mesh, input_held, source, spec, frozen, lambda round_, message: report(
             start + share * round_ / (RELOCATE_ROUNDS + 2), message))
         out, nodes = result.mesh, result.input_node
         if not check_penetration:
@@ -109,10 +112,11 @@ def coarsen(mesh, spec, check_penetration=True, mesh_scripts=None, progress=None
     return out, info
 
 
-def _coarsen_once(mesh, source, spec, frozen, report):
+def _coarsen_once(mesh, input_held, source, spec, frozen, report):
     """Strips, rounds of merges and relocation, joins: one attempt on mesh with the
-    frozen nodes held.  report(round, message) hears of each round of merges."""
-    work = WorkingMesh.of(mesh)
+    frozen nodes held (input_held: surface.input_holders' holder and origin).  report(round,
+    message) hears of each round of merges."""
+    work = WorkingMesh.of(mesh, *input_held)
     strips = 0
     # strips and merges keep a whole mesh whole: each then judges only the edges it changes
     whole = not bad_elements(work.elements, work.n_nodes).any()
@@ -134,9 +138,11 @@ def _coarsen_once(mesh, source, spec, frozen, report):
         movable, line = movable_nodes(work, frozen)
         pos, ref, now = relocate(work.positions, work.reference, work.elements, movable, line,
                                  STAR_SHORT * spec.target_size, source)
-        # relocation slides nodes within their surface: the deviations stay
-        work = replace(work, positions=pos, reference=ref)
-        # and slivers on curved fabric, within the deviation budget
+        # relocation slides nodes within their surface: an element of its star holds
+        # a moved node's input position
+        work = replace(work, positions=pos, reference=ref,
+                       holder=held_where_moved(work.holder, work.elements, now))
+        # and slivers on curved fabric, within the tolerance
         work, curved = smooth_passes(work, spec, frozen)
         now |= curved
         moved |= now

@@ -21,23 +21,28 @@ class WorkingMesh:
     elements: np.ndarray        # (m, 4), -1 in column 3 for triangles
     part: np.ndarray            # (m,)
     kind: np.ndarray            # (m,)
-    # (m,) mm, per element, a bound on how far the input nodes its merges removed lie
-    # from it: the merges' distances added up (merge.check_merges keeps it within the
-    # tolerance, so that merges in a row do not carry the surface further away)
-    deviation: np.ndarray
+    # per node, the element holding its input position where the node is no longer
+    # there (merged away or moved), else -1 (surface: changes keep the surface near it);
+    # then the same for the input nodes the re-mesh removed
+    holder: np.ndarray
+    origin: np.ndarray          # (len(holder), 3) the input positions
 
     @classmethod
-    def of(cls, mesh):
-        """The working copy of a LayeredMesh, every element on the input surface."""
+    def of(cls, mesh, holder=None, origin=None):
+        """The working copy of a LayeredMesh; without holder, every node where it is
+        (holder and origin may run on past the mesh's nodes: input nodes already removed,
+        surface.input_holders)."""
+        if holder is None:
+            holder, origin = np.full(mesh.n_nodes, -1, dtype=np.int64), mesh.positions
         return cls(mesh.positions, mesh.reference, mesh.elements.copy(), mesh.part.copy(),
-                   mesh.kind.copy(), np.zeros(mesh.n_elements))
+                   mesh.kind.copy(), holder.copy(), origin)
 
     @property
     def n_nodes(self):
         return len(self.positions)
 
-    def with_elements(self, elements, part, kind, deviation):
-        return replace(self, elements=elements, part=part, kind=kind, deviation=deviation)
+    def with_elements(self, elements, part, kind, holder):
+        return replace(self, elements=elements, part=part, kind=kind, holder=holder)
 
     def groups(self):
         """Per element, its part and kind family in one number: a feature line separates

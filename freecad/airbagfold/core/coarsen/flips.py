@@ -1,21 +1,19 @@
 """Flips, for the slivers merges leave: two triangles sharing a side swap it for the other
 diagonal of the quad they make, where a sliver among them (a cap, whose longest side is
 nearly the sum of the other two, which no merge along a short side clears) gets a
-quarter longer or more.  Nodes, positions and references stay; the surface moves by the
-gap between the two diagonals, which counts against the elements' deviation budget as a
-merge's distance does (merge.check_merges).
+quarter longer or more.  Nodes, positions and references stay; the input nodes the two
+triangles held must stay within the tolerance of the new two (surface).
 """
 import numpy as np
 
-from ..intersect import closest_points_on_triangles
 from ..topology import directed_edges, stable_argsort
 from .elements import bad_elements
 from .metrics import element_metrics
+from .surface import HeldPoints, held_points, nearness
 from .spec import (MAX_SIDE_FACTOR, METRIC_RTOL, NORMAL_COS, RESCUE_GAIN, SLIVER_FACTOR,
                    SPECK_NORMAL_COS, SPECK_STRAIN)
 
 FLIP_PASSES = 4
-DIAGONAL_SAMPLES = (0.25, 0.5, 0.75)   # points of the old diagonal whose gap is measured
 
 
 def flip_passes(work, spec, frozen):
@@ -79,10 +77,19 @@ def flip_pass(work, spec, frozen):
         for m_old in (m_old_i, m_old_j):
             good &= np.einsum("ij,ij->i", m_new.normal, m_old.normal) >= SPECK_NORMAL_COS
             good &= np.einsum("ij,ij->i", m_new.ref_normal, m_old.ref_normal) >= NORMAL_COS
-    # the surface: the old diagonal's gap from the new triangles, within the budget
-    budget = np.maximum(work.deviation[tri[ti]], work.deviation[tri[tj]])
-    deviation = budget + _diagonal_gap(pos, p, q, new_a, new_b)
-    good &= deviation <= spec.tolerance
+    # the surface: the input nodes the two triangles held stay within the tolerance
+    k = len(idx)
+    flip = np.arange(k)
+    held = held_points(work.holder, len(el), np.concatenate([tri[ti], tri[tj]]),
+                       np.concatenate([flip, flip]), np.zeros(0, dtype=np.int64),
+                       np.zeros(0, dtype=np.int64))
+    near = nearness(pos, work.origin, np.concatenate([new_a, new_b]),
+                    np.concatenate([flip, flip]), held, k)
+    good &= near.worst <= spec.tolerance
+    # and the surface between the nodes: the old diagonal's midpoint too
+    mid = HeldPoints(np.arange(k), flip)
+    good &= nearness(pos, 0.5 * (pos[p] + pos[q]), np.concatenate([new_a, new_b]),
+                     np.concatenate([flip, flip]), mid, k).worst <= spec.tolerance
     # the new diagonal must not be a side already (it would be shared by four)
     good &= ~_is_side(el, n_nodes, oi, oj)
     sel = np.flatnonzero(good)
@@ -95,16 +102,20 @@ def flip_pass(work, spec, frozen):
     np.minimum.at(best, ti[order], rank)
     np.minimum.at(best, tj[order], rank)
     win = order[(best[ti[order]] == rank) & (best[tj[order]] == rank)]
-    out, dev, kind = el.copy(), work.deviation.copy(), work.kind.copy()
+    out, holder, kind = el.copy(), work.holder.copy(), work.kind.copy()
     rows_i, rows_j = tri[ti[win]], tri[tj[win]]
     out[rows_i], out[rows_j] = new_a[win], new_b[win]
-    dev[rows_i] = dev[rows_j] = deviation[win]
+    chosen = np.zeros(k, dtype=bool)
+    chosen[win] = True
+    take = chosen[held.candidate] & (near.row >= 0)
+    row_element = np.concatenate([tri[ti], tri[tj]])
+    holder[held.node[take]] = row_element[near.row[take]]
     kind[rows_i] = kind[rows_j] = np.maximum(kind[rows_i], kind[rows_j])
     touched = np.zeros(n_nodes, dtype=bool)
     touched[np.concatenate([p[win], q[win], oi[win], oj[win]])] = True
     if bad_elements(out, n_nodes, near=touched).any():
         return work, 0
-    return work.with_elements(out, work.part, kind, dev), len(win)
+    return work.with_elements(out, work.part, kind, holder), len(win)
 
 
 def _shared_sides(t, n_nodes):
@@ -123,20 +134,6 @@ def _shared_sides(t, n_nodes):
     keep = owner[i] != owner[j]
     i, j = i[keep], j[keep]
     return owner[i], owner[j], sides[i, 0], sides[i, 1], opposite[i], opposite[j]
-
-
-def _diagonal_gap(pos, p, q, new_a, new_b):
-    """Per flip, the largest distance of points of the old diagonal p - q from the two
-    new triangles (the farthest the old surface lies from the new one)."""
-    gap = np.zeros(len(p))
-    for t in DIAGONAL_SAMPLES:
-        x = ((1 - t) * pos[p] + t * pos[q]).T
-        least = np.full(len(p), np.inf)
-        for new in (new_a, new_b):
-            closest, _ = closest_points_on_triangles(x, pos[new[:, :3]].transpose(1, 2, 0))
-            least = np.minimum(least, np.linalg.norm(closest - x, axis=0))
-        gap = np.maximum(gap, least)
-    return gap
 
 
 def _is_side(el, n_nodes, a, b):

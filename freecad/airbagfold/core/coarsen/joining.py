@@ -7,6 +7,7 @@ import numpy as np
 from ..layered_mesh import is_bend, kind_family
 from ..quality import aspect_ratio, warpage_deg
 from ..topology import stable_argsort
+from .surface import renumbered
 from .spec import BEND_ASPECT, MAX_ASPECT, MAX_WARPAGE
 
 
@@ -70,9 +71,13 @@ def join_triangles(work, tolerance):
     out[tri[ti[win]]] = quad[win]
     kind = kind.copy()          # a bend quad joined from a transient bend is transient
     kind[tri[ti[win]]] = np.maximum(kind[tri[ti[win]]], kind[tri[tj[win]]])
-    deviation = work.deviation.copy()  # the quad split along 0-2 is the two triangles
-    deviation[tri[ti[win]]] = np.maximum(deviation[tri[ti[win]]], deviation[tri[tj[win]]])
+    # the quad split along 0-2 is the two triangles: it holds what they held
+    holder = work.holder.copy()
+    into = np.arange(len(el))
+    into[tri[tj[win]]] = tri[ti[win]]
+    held = holder >= 0
+    holder[held] = into[holder[held]]
     keep = np.ones(len(el), dtype=bool)
     keep[tri[tj[win]]] = False
-    return work.with_elements(out[keep], part[keep], kind[keep], deviation[keep])
+    return work.with_elements(out[keep], part[keep], kind[keep], renumbered(holder, keep))
 

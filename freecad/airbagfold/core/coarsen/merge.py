@@ -10,13 +10,13 @@ from functools import partial
 import numpy as np
 
 from ..fidelity import SHARE_LEVELS
-from ..intersect import closest_points_on_triangles
 from ..layered_mesh import is_bend
 from ..quality import aspect_ratio, characteristic_length
 from .elements import (NodeStars, bad_elements, corner_nodes, cyclic_nodes, shrink_rows,
                        touching)
 from .features import feature_lines
 from .metrics import element_metrics, per_candidate
+from .surface import HeldPoints, held_points, nearness, renumbered
 from .spec import (BEND_ASPECT, CANDIDATE_FACTOR, MAX_ASPECT, MAX_SIDE_FACTOR, MAX_WARPAGE,
                    METRIC_RTOL, MIN_JACOBIAN, NORMAL_COS, RESCUE_GAIN, RESCUE_JACOBIAN,
                    SLIVER_FACTOR, SPECK_CHEAPER, SPECK_FACTOR, SPECK_NORMAL_COS, SPECK_STRAIN,
@@ -36,7 +36,8 @@ class MergeTrial:
     star_nodes: np.ndarray      # per row, (k, 4) that element's nodes, cyclic
     new_elements: np.ndarray    # per row, the element the merge makes of it
     alive: np.ndarray           # per row, False where the element vanishes
-    deviation: np.ndarray       # per candidate, the bound its new elements carry (mm)
+    held: HeldPoints            # the input nodes the new elements must stay near
+    held_row: np.ndarray        # per held node, the row whose new element is nearest
 
 
 def merge_passes(work, spec, frozen, dirty, settle, whole=None):
@@ -87,18 +88,21 @@ def merge_pass(work, spec, skip, whole=False):
         chosen[win] = True
         rows = chosen[ci]
         out = el.copy()
-        deviation = work.deviation.copy()
         keep = np.ones(len(el), dtype=bool)
         changed = trial.star_element[rows]
         keep[changed[~trial.alive[rows]]] = False
         out[changed[trial.alive[rows]]] = trial.new_elements[rows & trial.alive]
-        deviation[changed[trial.alive[rows]]] = trial.deviation[ci[rows & trial.alive]]
-        out, deviation = out[keep], deviation[keep]
+        out = out[keep]
+        # the winners' new elements hold the input nodes near them
+        holder = work.holder.copy()
+        held = chosen[trial.held.candidate] & (trial.held_row >= 0)
+        holder[trial.held.node[held]] = trial.star_element[trial.held_row[held]]
+        holder = renumbered(holder, keep)
         touched = np.zeros(n_nodes, dtype=bool)
         touched[nodes_of_star[rows].ravel()] = True
         bad = bad_elements(out, n_nodes, near=touched if whole else None)
         if not bad.any():
-            return (work.with_elements(out, work.part[keep], work.kind[keep], deviation),
+            return (work.with_elements(out, work.part[keep], work.kind[keep], holder),
                     touched)
         bad_nodes = np.zeros(n_nodes, dtype=bool)
         corners = out[bad]
@@ -247,20 +251,18 @@ def check_merges(work, cand, stars, lines, spec):
     tests["normal"] = per(bad.astype(float), nci, np.maximum, 0.0) == 0
     # the new elements of a star turn no more than a bend row does
     tests["rows"] = _star_turn_ok(m_new.normal, nci, len(cand), np.pi / spec.bend_rows)
-    # geometric tolerance: the removed node lies on the new surface within what the
-    # star's elements have left of the tolerance (the input nodes earlier merges removed
-    # lie within their deviation of the old star, which lies within the removed node's
-    # distance of the new one), so the coarse surface stays within the tolerance of
-    # every input node however many merges follow one another (worked out for the
-    # candidates that pass every other test only: the distances are the dearest test)
+    # geometric tolerance: the removed node, and the input nodes the old star held,
+    # lie within it of the new elements (surface: worked out for the candidates that
+    # pass every other test only, the distances being the dearest test)
     passing = np.logical_and.reduce(list(tests.values()))
     rest = passing[nci]
-    deviation = (distance_to_star(pos, ne[rest], nci[rest],
-                                   star_samples(pos, old, a, ci, passing[ci]),
-                                   len(cand))
-                 + per(work.deviation[e], ci, np.maximum, 0.0))
-    tests["tolerance"] = deviation <= spec.tolerance
-    return MergeTrial(tests, ci, e, old, new_el, alive, deviation)
+    rows = passing[ci]
+    winners = np.flatnonzero(passing)
+    held = held_points(work.holder, len(el), e[rows], ci[rows], a[winners], winners)
+    near = nearness(pos, work.origin, ne[rest], nci[rest], held, len(cand))
+    tests["tolerance"] = passing & (near.worst <= spec.tolerance)
+    held_row = np.where(near.row >= 0, live[np.flatnonzero(rest)][np.maximum(near.row, 0)], -1)
+    return MergeTrial(tests, ci, e, old, new_el, alive, held, held_row)
 
 
 def scaling_mass(metrics, length):
@@ -282,53 +284,6 @@ def _star_turn_ok(normals, nci, n_cand, limit):
     worst = np.ones(n_cand)
     np.minimum.at(worst, nci, cos)
     return worst >= np.cos(limit) - 1e-9
-
-
-def star_samples(pos, old, a, ci, rows):
-    """Points of the old stars, as (points (k, 3), their candidate): each removed node,
-    and per element of its star the centroid and the midpoints of its sides at the node
-    (the old star's farthest points from the new one: at the node, or on a curved star
-    across its elements)."""
-    old, owner = old[rows], ci[rows]
-    at = old == a[owner][:, None]
-    k = np.argmax(at, axis=1)
-    row = np.arange(len(old))
-    centre = pos[old].mean(axis=1)
-    node = pos[old[row, k]]
-    before = 0.5 * (node + pos[old[row, (k + 3) % 4]])
-    after = 0.5 * (node + pos[old[row, (k + 1) % 4]])
-    points = np.concatenate([node, centre, before, after])
-    return points, np.tile(owner, 4)
-
-
-def distance_to_star(pos, new_el, nci, samples, n_cand):
-    """Per candidate, the largest distance of its sample points (points, candidate) from
-    its new elements (each point's least distance to them): how far the new star lies
-    from the old one."""
-    out = np.full(n_cand, np.inf)
-    points, point_owner = samples
-    if len(new_el) == 0:
-        return out
-    quad = new_el[:, 3] >= 0
-    tris = np.concatenate([new_el[:, :3], new_el[quad][:, [0, 2, 3]]])
-    owner = np.concatenate([nci, nci[quad]])
-    order = np.argsort(owner, kind="stable")
-    tris, owner = tris[order], owner[order]
-    start = np.searchsorted(owner, np.arange(n_cand + 1))
-    count = (start[1:] - start[:-1])[point_owner]
-    point = np.repeat(np.arange(len(points)), count)
-    offset = np.arange(len(point)) - np.repeat(np.cumsum(count) - count, count)
-    tri = tris[np.repeat(start[:-1][point_owner], count) + offset]
-    x = points[point].T
-    q, _ = closest_points_on_triangles(x, pos[tri].transpose(1, 2, 0))
-    least = np.full(len(points), np.inf)
-    np.minimum.at(least, point, np.linalg.norm(q - x, axis=0))
-    has = count > 0
-    worst = np.full(n_cand, -np.inf)
-    np.maximum.at(worst, point_owner[has], least[has])
-    hit = worst > -np.inf
-    out[hit] = worst[hit]
-    return out
 
 
 def _independent(ok, ci, nodes_of_star, n_nodes):

@@ -3,8 +3,8 @@ whose star holds a sliver moves towards the centroid of its star's other nodes, 
 its old star's surface, where that raises the star's least characteristic length by a
 quarter.  Relocation (core/relocate.py) moves nodes only where the surface stays exactly
 what it was (planar stars, creases); here the new star may chord across the old one's
-curve, by at most what the elements' deviation budget has left of the tolerance (the
-budget merges draw on, merge.check_merges).  The node takes the reference of the point
+curve, with the node's input position and those its star held within the tolerance of
+the new star (surface).  The node takes the reference of the point
 of its old star it moves to (interpolated in that element, quads split along 0-2).
 """
 from dataclasses import replace
@@ -16,8 +16,9 @@ from ..layered_mesh import KIND_RIM
 from ..quality import characteristic_length
 from .elements import NodeStars, corner_nodes, cyclic_nodes
 from .features import feature_lines
-from .merge import distance_to_star, scaling_mass, star_samples
+from .merge import scaling_mass
 from .metrics import element_metrics, per_candidate
+from .surface import held_points, nearness
 from .spec import (METRIC_RTOL, MIN_JACOBIAN, NORMAL_COS, RESCUE_GAIN, SLIVER_FACTOR,
                    SPECK_NORMAL_COS, SPECK_STRAIN, SPECK_WARPAGE)
 
@@ -76,14 +77,14 @@ def smooth_pass(work, spec, frozen):
     total = np.zeros((k, 3))
     np.add.at(total, ci, (pos[old] * other[:, :, None]).sum(axis=1))
     centroid = total / np.maximum(np.bincount(ci, other.sum(axis=1), minlength=k), 1)[:, None]
-    samples = star_samples(pos, old, a, ci, np.ones(len(ci), dtype=bool))
-    budget = per_candidate(work.deviation[e], ci, np.maximum, 0.0, k)
+    held = held_points(work.holder, len(el), e, ci, a, np.arange(k))
     line_ends = _line_ends(lines, a, n)
     sliver_length = SLIVER_FACTOR * spec.target_size
     # the star's mass-scaling mass (merge.scaling_mass) is what a move must lower
     best_mass = SMOOTH_CHEAPER * per_candidate(scaling_mass(m_old, sliver_length), ci,
                                                np.add, 0.0, k)
-    best_pos, best_ref, best_dev = np.full((k, 3), np.nan), np.zeros((k, 3)), np.zeros(k)
+    best_pos, best_ref = np.full((k, 3), np.nan), np.zeros((k, 3))
+    best_row = np.full(len(held.node), -1, dtype=np.int64)
     trial_pos, trial_ref = pos.copy(), ref.copy()
     for t in TRIALS:
         target = pos[a] + t * (centroid - pos[a])
@@ -99,21 +100,21 @@ def smooth_pass(work, spec, frozen):
         mass = per_candidate(scaling_mass(m_new, sliver_length), ci, np.add, 0.0, k)
         better = good & (mass < best_mass)
         if better.any():
-            deviation = budget + distance_to_star(trial_pos, el[e], ci, samples, k)
-            better &= deviation <= spec.tolerance
+            near = nearness(trial_pos, work.origin, el[e], ci, held, k)
+            better &= near.worst <= spec.tolerance
             best_mass = np.where(better, mass, best_mass)
             best_pos[better], best_ref[better] = x[better], x_ref[better]
-            best_dev = np.where(better, deviation, best_dev)
+            best_row = np.where(better[held.candidate], near.row, best_row)
     go = np.flatnonzero(~np.isnan(best_pos[:, 0]))
     if not len(go):
         return work, none
-    pos, ref, dev = pos.copy(), ref.copy(), work.deviation.copy()
+    pos, ref, holder = pos.copy(), ref.copy(), work.holder.copy()
     pos[a[go]], ref[a[go]] = best_pos[go], best_ref[go]
-    rows = np.isin(ci, go)
-    dev[e[rows]] = best_dev[ci[rows]]
+    take = best_row >= 0
+    holder[held.node[take]] = e[best_row[take]]
     moved = none.copy()
     moved[a[go]] = True
-    return replace(work, positions=pos, reference=ref, deviation=dev), moved
+    return replace(work, positions=pos, reference=ref, holder=holder), moved
 
 
 def _keeps_the_fabric(m_old, m_new, ci, k, spec):

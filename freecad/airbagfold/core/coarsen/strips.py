@@ -16,6 +16,7 @@ from .elements import (NodeStars, bad_elements, corner_nodes, cyclic_nodes, shri
                        touching)
 from .features import feature_lines
 from .metrics import element_metrics, per_candidate
+from .surface import held_at, renumbered
 from .spec import (MAX_ASPECT, MAX_SIDE_FACTOR, MAX_WARPAGE, METRIC_RTOL, MIN_JACOBIAN,
                    NORMAL_COS, RESCUE_GAIN, STRONG_WARPAGE)
 
@@ -64,10 +65,11 @@ def strip_pass(work, spec, frozen, whole=False):
         near[corner_nodes(el[moved[corner_nodes(el)].any(axis=1)]).ravel()] = True
     if bad_elements(new_el, work.n_nodes, near).any():   # a strip that breaks the edges: none at all
         return work, 0
-    # (strips collapse before any merge, where every deviation is still 0; a collapse
-    # keeps its elements' normals within NORMAL_COS)
-    return work.with_elements(new_el, work.part[keep], work.kind[keep],
-                              work.deviation[keep]), done
+    # a removed node is held by an element at the node it went into (the collapse
+    # keeps the fabric within NORMAL_COS of its plane; later changes keep it near)
+    removed = np.flatnonzero(target != np.arange(work.n_nodes))
+    holder = held_at(renumbered(work.holder, keep), new_el, removed, target[removed])
+    return work.with_elements(new_el, work.part[keep], work.kind[keep], holder), done
 
 
 def _ring_collapses(el, c4, rings):
