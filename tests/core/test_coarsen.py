@@ -312,36 +312,65 @@ def random_pairs():
     from freecad.airbagfold.core.quality_limits import flat_time_step
     pos, el = two_panels(30, 20, 300.0, 200.0, GAP)
     bag = assemble_bag(pos, el, gap=GAP, size=10.0)
-    coarse = {}
+    coarse, folded = {}, {}
     for k, folds in RANDOM_PAIRS.items():
         mesh = bag
         for degrees, offset, width, side, sense in folds:
             d = (np.cos(np.radians(degrees)), np.sin(np.radians(degrees)))
             mesh = fold(mesh, FoldSpec((-d[1] * offset, d[0] * offset), d, width, side, sense))
+        folded[k] = mesh
         coarse[k], _ = coarsen(mesh, CoarsenSpec(10.0), mesh_scripts=MESH_SCRIPTS)
-    return flat_time_step(bag), coarse
+    return flat_time_step(bag), coarse, folded
 
 
 @pytest.mark.parametrize("pair", [3, 27, pytest.param(5, marks=pytest.mark.xfail(
-    strict=True, reason="added mass 0.133 % (0.310 % before the speck merges; "
-    "benchmarks/random_fold_pairs.py --coarsen --pairs 30, pair 5: 0.180 %; beyond 0.1 % in "
-    "4 of 28 valid pairs, 11 before, largest 0.451 %, pair 11, two bends 4 deg apart): "
-    "long needles and compressed transient-bend elements where the second bend crosses "
-    "the first, which no merge within the tolerance removes"))])
+    strict=True, reason="added mass 0.147 % (0.158 % with a merge's tolerance per merge; "
+    "benchmarks/random_fold_pairs.py --coarsen --pairs 30, pair 5: 0.126 %; beyond 0.1 % in "
+    "4 of 28 valid pairs, largest 0.471 %, pair 11, two bends 4 deg apart): long needles "
+    "and compressed transient-bend elements where the second bend crosses the first, "
+    "which no merge, flip or move within the tolerance of the folded nodes removes"))])
 def test_random_fold_pairs_run_at_the_flat_time_step(random_pairs, pair):
     """Issue 18: mass scaling of a coarsened random fold pair to the flat bag's least time
     step adds at most 0.1 % of its mass (pair 27 needed 0.423 % before a speck's merges
     could trade metric and shape for it)."""
     from freecad.airbagfold.core.quality_limits import solver_readiness
-    dt_flat, coarse = random_pairs
+    dt_flat, coarse, _ = random_pairs
     assert solver_readiness(coarse[pair], dt_flat)["added_mass_percent"] <= 0.1
 
 
 @pytest.mark.xfail(strict=True, reason="1 element below 0.2 mm on pair 3 (6 before the speck "
                    "merges), least 0.186 mm (0.075 mm before; benchmarks/random_fold_pairs.py "
-                   "--coarsen --pairs 30: below 0.2 mm in 25 of 28 valid pairs, 27 before): "
-                   "where the bends cross")
+                   "--coarsen --pairs 30: below 0.2 mm in 27 of 28 valid pairs): where the "
+                   "bends cross")
 def test_no_element_of_a_random_pair_below_a_fiftieth_of_the_size(random_pairs):
-    _, coarse = random_pairs
+    _, coarse, _ = random_pairs
     mesh = coarse[3]
     assert min_char_length(mesh.positions, polygons(mesh)) >= 10.0 / 50
+
+
+def largest_node_distance(coarse, folded):
+    """The largest distance of a folded node from the coarse surface (quads split along
+    0-2), each node against the coarse triangles whose reference lies near its own (the
+    layers a gap apart are near in space, not on the fabric)."""
+    from scipy.spatial import cKDTree
+    from freecad.airbagfold.core.intersect import closest_points_on_triangles
+    el = coarse.elements
+    quad = el[:, 3] >= 0
+    tris = np.concatenate([el[:, :3], el[quad][:, [0, 2, 3]]])
+    centre = coarse.reference[tris].mean(axis=1)
+    radius = np.linalg.norm(coarse.reference[tris] - centre[:, None], axis=2).max()
+    worst = 0.0
+    for node, near in enumerate(cKDTree(centre).query_ball_point(folded.reference, radius)):
+        x = np.repeat(folded.positions[node][:, None], len(near), axis=1)
+        q, _ = closest_points_on_triangles(x, coarse.positions[tris[near]].transpose(1, 2, 0))
+        worst = max(worst, float(np.linalg.norm(q - x, axis=0).min()))
+    return worst
+
+
+@pytest.mark.parametrize("pair", [3, 5, 27])
+def test_random_pairs_keep_their_surface_within_the_tolerance(random_pairs, pair):
+    """Every folded node lies within the tolerance (0.05 mm) of the coarse surface, however
+    many merges, flips and moves followed one another around it (pair 5's node lay
+    0.063 mm off when each merge kept only its own removed node within the tolerance)."""
+    _, coarse, folded = random_pairs
+    assert largest_node_distance(coarse[pair], folded[pair]) <= 0.05 + 1e-9

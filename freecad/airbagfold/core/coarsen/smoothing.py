@@ -1,7 +1,8 @@
-"""Smoothing, for slivers on curved fabric (where a bend crosses an earlier one): a node
-whose star holds a sliver moves towards the centroid of its star's other nodes, kept on
-its old star's surface, where that raises the star's least characteristic length by a
-quarter.  Relocation (core/relocate.py) moves nodes only where the surface stays exactly
+"""Smoothing, for specks on curved fabric (where a bend crosses an earlier one): a node
+whose star holds an element shorter than SPECK_FACTOR x the target moves towards the
+centroid of its star's other nodes, kept on its old star's surface (or on the feature
+line it lies on), where that lowers the mass mass scaling would add over the star by a
+tenth without shortening its least characteristic length.  Relocation (core/relocate.py) moves nodes only where the surface stays exactly
 what it was (planar stars, creases); here the new star may chord across the old one's
 curve, with the node's input position and those its star held within the tolerance of
 the new star (surface).  The node takes the reference of the point
@@ -14,12 +15,12 @@ import numpy as np
 from ..intersect import closest_points_on_triangles
 from ..layered_mesh import KIND_RIM
 from ..quality import characteristic_length
-from .elements import NodeStars, corner_nodes, cyclic_nodes
+from .elements import NodeStars, corner_nodes, cyclic_nodes, touching
 from .features import feature_lines
 from .merge import scaling_mass
 from .metrics import element_metrics, per_candidate
 from .surface import held_points, nearness
-from .spec import (METRIC_RTOL, MIN_JACOBIAN, NORMAL_COS, RESCUE_GAIN, SLIVER_FACTOR,
+from .spec import (METRIC_RTOL, MIN_JACOBIAN, NORMAL_COS, SLIVER_FACTOR, SPECK_FACTOR,
                    SPECK_NORMAL_COS, SPECK_STRAIN, SPECK_WARPAGE)
 
 SMOOTH_PASSES = 4
@@ -44,19 +45,21 @@ def smooth_pass(work, spec, frozen):
     n = work.n_nodes
     none = np.zeros(n, dtype=bool)
     cl = characteristic_length(pos, el)
-    sliver = cl < SLIVER_FACTOR * spec.target_size
-    if not sliver.any():
+    speck = cl < SPECK_FACTOR * spec.target_size
+    if not speck.any():
         return work, none
-    # nodes off the rim, not held, off feature lines or on one (then they move along it)
-    lines = feature_lines(el, work.groups(), n)
-    held = frozen | ((lines.degree != 0) & (lines.degree != 2))
-    held[corner_nodes(el[work.kind == KIND_RIM]).ravel()] = True
     needy = np.zeros(n, dtype=bool)
-    needy[corner_nodes(el[sliver]).ravel()] = True
+    needy[corner_nodes(el[speck]).ravel()] = True
+    # stars and feature lines from the elements at the needy nodes (whole for those)
+    near = touching(el, needy)
+    lines = feature_lines(el[near], work.groups()[near], n)
+    # nodes off the rim, not held, off feature lines or on one (then they move along it)
+    held = frozen | ((lines.degree != 0) & (lines.degree != 2))
+    held[corner_nodes(el[near][work.kind[near] == KIND_RIM]).ravel()] = True
     cand = np.flatnonzero(needy & ~held)
     if not len(cand):
         return work, none
-    stars = NodeStars.of(el, n)
+    stars = NodeStars.of(el, n, near)
     ci, e = stars.rows(cand, np.arange(len(cand)))
     k = len(cand)
     cl_old = per_candidate(cl[e], ci, np.minimum, np.inf, k)

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..intersect import closest_points_on_triangles
+from ..layered_mesh import KIND_FLAT
 from ..topology import stable_argsort
 
 PART_APART = 1e6                # mm, the parts' references kept apart in a search
@@ -121,11 +122,17 @@ def held_at(holder, el, nodes, at):
 def input_holders(original, mesh, input_node):
     """(holder, origin) for a coarsening of `mesh`, the re-mesh of `original`
     (input_node: per node of mesh, its node in original or -1): mesh's nodes, not held,
-    followed by the nodes of original the re-mesh removed, each held by the element of
-    mesh nearest to it among those nearest to its reference (in its part)."""
+    followed by the nodes of original the re-mesh removed outside flat layers, each held
+    by the element of mesh nearest to it among those nearest to its reference (in its
+    part)."""
     kept = np.zeros(original.n_nodes, dtype=bool)
     kept[input_node[input_node >= 0]] = True
-    removed = np.flatnonzero(~kept & _used(original))
+    # nodes inside flat layers left out: a flat layer stays one plane, and the changes
+    # that keep its metric keep it so
+    curved = np.zeros(original.n_nodes, dtype=bool)
+    rows = original.elements[original.kind != KIND_FLAT]
+    curved[rows[rows >= 0]] = True
+    removed = np.flatnonzero(~kept & curved)
     holder = np.full(mesh.n_nodes + len(removed), -1, dtype=np.int64)
     origin = np.concatenate([mesh.positions, original.positions[removed]])
     if not len(removed):
@@ -152,9 +159,3 @@ def input_holders(original, mesh, input_node):
     dist = np.linalg.norm(q - x, axis=0).reshape(len(removed), k)
     holder[mesh.n_nodes:] = tri_element[near[np.arange(len(removed)), np.argmin(dist, axis=1)]]
     return holder, origin
-
-
-def _used(mesh):
-    used = np.zeros(mesh.n_nodes, dtype=bool)
-    used[mesh.elements[mesh.elements >= 0]] = True
-    return used
