@@ -142,8 +142,8 @@ def _coarsen_once(mesh, input_held, source, spec, frozen, report):
         # a moved node's input position
         work = replace(work, positions=pos, reference=ref,
                        holder=held_where_moved(work.holder, work.elements, now))
-        # and slivers on curved fabric, within the tolerance
-        work, curved = smooth_passes(work, spec, frozen)
+        # and specks on curved fabric, within the tolerance
+        work, curved = smooth_passes(work, spec, frozen, source)
         now |= curved
         moved |= now
         ring = now[corner_nodes(work.elements)].any(axis=1)

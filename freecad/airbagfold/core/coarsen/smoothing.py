@@ -1,12 +1,13 @@
 """Smoothing, for specks on curved fabric (where a bend crosses an earlier one): a node
 whose star holds an element shorter than SPECK_FACTOR x the target moves towards the
 centroid of its star's other nodes, kept on its old star's surface (or on the feature
-line it lies on), where that lowers the mass mass scaling would add over the star by a
-tenth without shortening its least characteristic length.  Relocation (core/relocate.py) moves nodes only where the surface stays exactly
-what it was (planar stars, creases); here the new star may chord across the old one's
-curve, with the node's input position and those its star held within the tolerance of
-the new star (surface).  The node takes the reference of the point
-of its old star it moves to (interpolated in that element, quads split along 0-2).
+line it lies on) and then put on the input surface there, where that lowers the mass
+mass scaling would add over the star by a tenth without shortening its least
+characteristic length.  Relocation (core/relocate.py) moves nodes only where the
+surface stays exactly what it was (planar stars, creases); here the new star may chord
+across the old one's curve, with the node's input position and those its star held
+within the tolerance of the new star (surface).  A moved node lies on an input element
+and takes the exact reference of its point there, as a relocated one does.
 """
 from dataclasses import replace
 
@@ -28,19 +29,20 @@ TRIALS = (1.0, 0.6, 0.3)       # fractions of the way to the star's centroid
 SMOOTH_CHEAPER = 0.9           # a move must lower the star's mass-scaling mass this much
 
 
-def smooth_passes(work, spec, frozen):
+def smooth_passes(work, spec, frozen, source):
     """Smoothing passes until none moves a node; returns the mesh and the moved nodes."""
     moved = np.zeros(work.n_nodes, dtype=bool)
     for _ in range(SMOOTH_PASSES):
-        work, now = smooth_pass(work, spec, frozen)
+        work, now = smooth_pass(work, spec, frozen, source)
         if not now.any():
             break
         moved |= now
     return work, moved
 
 
-def smooth_pass(work, spec, frozen):
-    """One pass of independent moves (no two moved nodes share an element)."""
+def smooth_pass(work, spec, frozen, source):
+    """One pass of independent moves (no two moved nodes share an element); source: the
+    input's relocate.SourceMap."""
     pos, ref, el = work.positions, work.reference, work.elements
     n = work.n_nodes
     none = np.zeros(n, dtype=bool)
@@ -96,9 +98,11 @@ def smooth_pass(work, spec, frozen):
         if on_line.any():
             x[on_line], x_ref[on_line] = _on_line(pos, ref, a[on_line], line_ends[on_line],
                                                   target[on_line])
+        # the point of the input surface there: its exact material point
+        x, x_ref, found = _on_input(source, x, x_ref, spec.tolerance)
         trial_pos[a], trial_ref[a] = x, x_ref
         m_new = element_metrics(trial_pos, trial_ref, el[e])
-        good = _keeps_the_fabric(m_old, m_new, ci, k, spec)
+        good = _keeps_the_fabric(m_old, m_new, ci, k, spec) & found
         good &= per_candidate(m_new.length, ci, np.minimum, np.inf, k) >= cl_old
         mass = per_candidate(scaling_mass(m_new, sliver_length), ci, np.add, 0.0, k)
         better = good & (mass < best_mass)
@@ -195,3 +199,31 @@ def _on_line(pos, ref, nodes, ends, points):
         best[closer] = x[closer]
         best_ref[closer] = (ref[nodes] + s[:, None] * (ref[u] - ref[nodes]))[closer]
     return best, best_ref
+
+
+def _on_input(source, points, approx_ref, tolerance):
+    """(points, references, found): per point, the nearest point of the input surface
+    (source: relocate.SourceMap) among those within the tolerance of it, the one whose
+    exact reference lies nearest to approx_ref (the layers folded over one another lie a
+    gap apart in space, and far apart or a gap apart in the reference)."""
+    out, out_ref = points.copy(), approx_ref.copy()
+    found = np.zeros(len(points), dtype=bool)
+    near = source.tree.query_ball_point(points, source.radius + tolerance)
+    count = np.fromiter((len(x) for x in near), dtype=np.int64, count=len(points))
+    if not count.sum():
+        return out, out_ref, found
+    owner = np.repeat(np.arange(len(points)), count)
+    tris = source.corners[np.concatenate([np.asarray(x, dtype=np.int64) for x in near])]
+    x = points[owner].T
+    q, w = closest_points_on_triangles(x, source.pos[tris].transpose(1, 2, 0))
+    ref_at = np.einsum("ij,jik->jk", w, source.ref[tris])
+    miss = np.linalg.norm(ref_at - approx_ref[owner], axis=1)
+    ok = np.linalg.norm(q - x, axis=0) <= tolerance
+    miss[~ok] = np.inf
+    order = np.lexsort((miss, owner))
+    head = order[np.flatnonzero(np.concatenate([[True], owner[order][1:]
+                                                != owner[order][:-1]]))]
+    head = head[np.isfinite(miss[head])]
+    out[owner[head]], out_ref[owner[head]] = q[:, head].T, ref_at[head]
+    found[owner[head]] = True
+    return out, out_ref, found
