@@ -140,8 +140,8 @@ def _coarsen_once(mesh, input_held, source, spec, frozen, report):
                                  STAR_SHORT * spec.target_size, source)
         # relocation slides nodes within their surface: an element of its star holds
         # a moved node's input position
-        work = replace(work, positions=pos, reference=ref,
-                       holder=held_where_moved(work.holder, work.elements, now))
+        work = replace(work, positions=pos, reference=ref)
+        work = replace(work, holder=held_where_moved(work, now))
         # and specks on curved fabric, within the tolerance
         work, curved = smooth_passes(work, spec, frozen, source)
         now |= curved

@@ -4,7 +4,7 @@ seam segment shorter than STRIP_FACTOR x the target (where a bend row line met t
 beside a seam node, the re-mesh keeping the rim), along both seams, with the panel sliver
 beside it.  A collapse passes the same metric, shape and feature tests as a merge.
 """
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import partial
 
 import numpy as np
@@ -68,8 +68,9 @@ def strip_pass(work, spec, frozen, whole=False):
     # a removed node is held by an element at the node it went into (the collapse
     # keeps the fabric within NORMAL_COS of its plane; later changes keep it near)
     removed = np.flatnonzero(target != np.arange(work.n_nodes))
-    holder = held_at(renumbered(work.holder, keep), new_el, removed, target[removed])
-    return work.with_elements(new_el, work.part[keep], work.kind[keep], holder), done
+    out = work.with_elements(new_el, work.part[keep], work.kind[keep],
+                             renumbered(work.holder, keep))
+    return replace(out, holder=held_at(out, removed, target[removed])), done
 
 
 def _ring_collapses(el, c4, rings):

@@ -13,8 +13,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..intersect import closest_points_on_triangles
-from ..layered_mesh import KIND_FLAT
 from ..topology import stable_argsort
+from .elements import NodeStars, touching
 
 PART_APART = 1e6                # mm, the parts' references kept apart in a search
 NEAREST_TRIANGLES = 8           # an input node the re-mesh removed is held by one of these
@@ -97,42 +97,49 @@ def renumbered(holder, keep):
     return out
 
 
-def held_where_moved(holder, el, moved):
-    """The holders with every moved node not yet held held by an element at it."""
-    return held_at(holder, el, np.flatnonzero(moved), np.flatnonzero(moved))
+def held_where_moved(work, moved):
+    """The holders with every moved node not yet held held by the element at it nearest
+    to its input position."""
+    nodes = np.flatnonzero(moved)
+    return held_at(work, nodes, nodes)
 
 
-def held_at(holder, el, nodes, at):
-    """The holders with each of `nodes` not yet held held by an element holding the
-    node at[k] (the node it was merged into, or itself where it moved)."""
+def held_at(work, nodes, at):
+    """The holders (of WorkingMesh work) with each of `nodes` not yet held held by the
+    element at the node at[k] (the node it went into, or itself where it moved) nearest
+    to its input position."""
+    holder = work.holder
     new = holder[nodes] < 0
     if not new.any():
         return holder
     nodes, at = nodes[new], at[new]
-    rows = np.repeat(np.arange(len(el)), 4)
-    corner = el.ravel()
-    some = np.full(len(holder), -1, dtype=np.int64)
-    ok = corner >= 0
-    some[corner[ok]] = rows[ok]
+    el = work.elements
+    mask = np.zeros(work.n_nodes, dtype=bool)
+    mask[at] = True
+    stars = NodeStars.of(el, work.n_nodes, touching(el, mask))
+    owner, rows = stars.rows(at, np.arange(len(at)))
+    points = HeldPoints(nodes[owner], np.arange(len(owner)))
+    # each (node, element) pair its own candidate: its distance is the pair's worst
+    near = nearness(work.positions, work.origin, el[rows], np.arange(len(owner)), points,
+                    len(owner))
+    order = np.lexsort((near.worst, owner))
+    first = order[np.flatnonzero(np.concatenate([[True], owner[order][1:]
+                                                 != owner[order][:-1]]))]
     out = holder.copy()
-    out[nodes] = some[at]
+    out[nodes[owner[first]]] = rows[first]
     return out
 
 
 def input_holders(original, mesh, input_node):
     """(holder, origin) for a coarsening of `mesh`, the re-mesh of `original`
     (input_node: per node of mesh, its node in original or -1): mesh's nodes, not held,
-    followed by the nodes of original the re-mesh removed outside flat layers, each held
-    by the element of mesh nearest to it among those nearest to its reference (in its
-    part)."""
+    followed by the nodes of original the re-mesh removed, each held by the element of
+    mesh nearest to it among those nearest to its reference (in its part)."""
     kept = np.zeros(original.n_nodes, dtype=bool)
     kept[input_node[input_node >= 0]] = True
-    # nodes inside flat layers left out: a flat layer stays one plane, and the changes
-    # that keep its metric keep it so
-    curved = np.zeros(original.n_nodes, dtype=bool)
-    rows = original.elements[original.kind != KIND_FLAT]
-    curved[rows[rows >= 0]] = True
-    removed = np.flatnonzero(~kept & curved)
+    used = np.zeros(original.n_nodes, dtype=bool)
+    used[original.elements[original.elements >= 0]] = True
+    removed = np.flatnonzero(~kept & used)
     holder = np.full(mesh.n_nodes + len(removed), -1, dtype=np.int64)
     origin = np.concatenate([mesh.positions, original.positions[removed]])
     if not len(removed):
