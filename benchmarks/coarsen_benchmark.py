@@ -11,8 +11,9 @@ coarsened (quality_limits.solver_readiness; target 0.1 %), the elements below a 
 of the mesh size and the least characteristic length of the non-rim elements, where the
 elements below a fifth of the size lie (per kind: count, of them triangles, least length),
 the fidelity shares folded -> coarsened (fidelity.strained_shares: strained over 1 %,
-stretched over 1 %, largest stretch; target: not worse), the area change, and the
-coarsened elements and fabric area per kind.
+stretched over 1 %, largest stretch; target: not worse), the folded nodes' largest
+distance from the coarse surface (random_fold_pairs.py's; the tolerance is 0.05 mm), the
+area change, and the coarsened elements and fabric area per kind.
 --rows N folds with N chords per half turn and coarsens with BendRows N (default: both at
 their defaults); --no-remesh coarsens by merges alone (CoarsenSpec(remesh=False)).
 """
@@ -65,6 +66,7 @@ def coarsen_bag(path, size, rows=None, remesh=True):
                      for code, name in KIND_NAMES.items()
                      for mine in [short & (coarse.kind == code)] if mine.any()}
     dt_flat = flat_time_step(flat)
+    from random_fold_pairs import _distance_from
 
     def judged(mesh):
         figures = fidelity_figures(mesh)
@@ -79,6 +81,7 @@ def coarsen_bag(path, size, rows=None, remesh=True):
             "folded_figures": judged(folded), "coarse_figures": judged(coarse),
             "folded": folded.n_elements, "coarsened": coarse.n_elements, "seconds": seconds,
             "least_length": float(length[not_rim].min()),
+            "deviation": _distance_from(coarse, folded),
             "area_change_percent": float(100 * (area - ref) / ref)}
 
 
@@ -123,6 +126,7 @@ def main():
                   f"triangles, least mm): "
                   + (", ".join(f"{k} {n} {t} {low:.3f}" for k, (n, t, low)
                                in row["short_by_kind"].items()) or "none")
+                  + f"; folded nodes within {row['deviation']:.4f} mm of the coarse surface"
                   + "; area change "
                   f"{row['area_change_percent']:+.6f} %; by kind (elements, mm^2): "
                   + ", ".join(f"{k} {n} {a:.0f}" for k, (n, a) in row["by_kind"].items()),
