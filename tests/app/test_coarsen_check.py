@@ -124,9 +124,10 @@ def test_coarse_deck_runs_at_the_flat_time_step(coarse_run):
 
 @pytest.mark.xfail(strict=True, reason="3 elements below 0.2 mm, least characteristic length "
                    "0.084 mm (benchmarks/coarsen_benchmark.py; the same before a speck's "
-                   "merges could trade metric and shape for it): curved transient-bend "
-                   "elements where a bend crosses an earlier one, kept by the re-mesh, that "
-                   "no merge within the tolerance removes")
+                   "merges could trade metric and shape for it, and before flips and "
+                   "smoothing): curved transient-bend elements where a bend crosses an "
+                   "earlier one, kept by the re-mesh, that no merge, flip or move within the "
+                   "tolerance of the folded nodes removes")
 def test_no_coarse_element_below_a_fiftieth_of_the_size(coarse_run):
     _, deck, _ = coarse_run
     dt, _ = _deck_time_steps(deck)
@@ -148,8 +149,8 @@ def demo_fidelity(freecad):
 
 
 @pytest.mark.xfail(strict=True, reason="demo at 10 mm, folded -> coarsened: fabric with an "
-                   "edge strained over 1 % 9.83 -> 9.50 % (met), stretched over 1 % 6.18 -> "
-                   "6.22 % (benchmarks/coarsen_benchmark.py): the re-mesh keeps strained "
+                   "edge strained over 1 % 9.83 -> 9.44 % (met), stretched over 1 % 6.18 -> "
+                   "6.19 % (benchmarks/coarsen_benchmark.py): the re-mesh keeps strained "
                    "fabric two rings around; three rings keep both shares but make 1.23 x "
                    "the flat bag's element count, beyond the 1.2 x target")
 def test_coarsening_keeps_the_fold_fidelity(demo_fidelity):
