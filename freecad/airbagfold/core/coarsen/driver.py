@@ -1,7 +1,9 @@
 """The coarsening from end to end: the refined planar facets re-meshed (facet_remesh),
-then strips collapsed (strips), merges (merge) in rounds with slivers relocated between
-them (relocate), triangles joined (joining), and the whole done again with nodes held
-where the result intersects itself.
+then strips collapsed (strips), merges (merge) in rounds with slivers relocated and
+specks smoothed between them (relocate, smoothing), slivers' triangle pairs flipped and
+merged again (flips), triangles joined (joining), and the whole done again with nodes
+held where the result intersects itself.  The input nodes the re-mesh removed are held
+by its elements from the start (surface.input_holders).
 """
 from dataclasses import dataclass, replace
 

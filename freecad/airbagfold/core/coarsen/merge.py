@@ -149,8 +149,8 @@ def check_merges(work, cand, stars, lines, spec):
       fold maps both isometrically; merges across chord lines would shorten the chord by
       1 - cos of half the chord angle, 7.6 % at 4 rows per half turn, so bend rows are
       kept);
-    - stay within the geometric tolerance of the input surface (the removed node's
-      distance to the new elements), keep their normals, turn no more than
+    - stay within the geometric tolerance of the input nodes (the removed node and the
+      input nodes its star holds, surface.py), keep their normals, turn no more than
       180 / bend_rows degrees against each other where they meet at the kept node, and
       keep or improve the star's worst shape (characteristic length; aspect ratio,
       warpage and scaled Jacobian unless within good limits) with sides no longer than
@@ -257,8 +257,8 @@ def check_merges(work, cand, stars, lines, spec):
     passing = np.logical_and.reduce(list(tests.values()))
     rest = passing[nci]
     rows = passing[ci]
-    winners = np.flatnonzero(passing)
-    held = held_points(work.holder, len(el), e[rows], ci[rows], a[winners], winners)
+    passed = np.flatnonzero(passing)
+    held = held_points(work.holder, len(el), e[rows], ci[rows], a[passed], passed)
     near = nearness(pos, work.origin, ne[rest], nci[rest], held, len(cand))
     tests["tolerance"] = passing & (near.worst <= spec.tolerance)
     held_row = np.where(near.row >= 0, live[np.flatnonzero(rest)][np.maximum(near.row, 0)], -1)
