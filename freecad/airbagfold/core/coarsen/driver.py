@@ -1,9 +1,11 @@
 """The coarsening from end to end: the refined planar facets re-meshed (facet_remesh),
-then strips collapsed (strips), merges (merge) in rounds with slivers relocated between
-them (relocate), triangles joined (joining), and the whole done again with nodes held
-where the result intersects itself.
+then strips collapsed (strips), merges (merge) in rounds with slivers relocated and
+specks smoothed between them (relocate, smoothing), slivers' triangle pairs flipped and
+merged again (flips), triangles joined (joining), and the whole done again with nodes
+held where the result intersects itself.  The input nodes the re-mesh removed are held
+by its elements from the start (surface.input_holders).
 """
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -16,6 +18,9 @@ from ..layered_mesh import KIND_FLAT, KIND_TRANSIENT, LayeredMesh
 from ..relocate import SourceMap, relocate
 from .elements import WorkingMesh, bad_elements, corner_nodes
 from .features import movable_nodes
+from .flips import flip_passes
+from .smoothing import smooth_passes
+from .surface import held_where_moved, input_holders
 from .joining import join_triangles
 from .merge import merge_passes
 from .strips import strip_pass
@@ -68,6 +73,8 @@ def coarsen(mesh, spec, check_penetration=True, mesh_scripts=None, progress=None
             progress=lambda fraction, message: report(REMESH_SHARE * fraction, message))
     # references of relocated nodes come from the input, where the map is known
     source = SourceMap(original.positions, original.reference, original.elements)
+    # the input nodes the re-mesh removed: the coarse surface must stay near them too
+    input_held = input_holders(original, mesh, remeshed["input_node"])
     frozen = np.zeros(mesh.n_nodes, dtype=bool)
     for attempt in range(MAX_ATTEMPTS):
         # each attempt after a penetration takes half the share left
@@ -76,7 +83,7 @@ def coarsen(mesh, spec, check_penetration=True, mesh_scripts=None, progress=None
         if attempt:
             report(start, f"the result penetrates: merging again with {int(frozen.sum())} "
                           f"nodes held (attempt {attempt + 1} of {MAX_ATTEMPTS})")
-        result = _coarsen_once(mesh, source, spec, frozen, lambda round_, message: report(
+        result = _coarsen_once(mesh, input_held, source, spec, frozen, lambda round_, message: report(
             start + share * round_ / (RELOCATE_ROUNDS + 2), message))
         out, nodes = result.mesh, result.input_node
         if not check_penetration:
@@ -107,11 +114,11 @@ def coarsen(mesh, spec, check_penetration=True, mesh_scripts=None, progress=None
     return out, info
 
 
-def _coarsen_once(mesh, source, spec, frozen, report):
+def _coarsen_once(mesh, input_held, source, spec, frozen, report):
     """Strips, rounds of merges and relocation, joins: one attempt on mesh with the
-    frozen nodes held.  report(round, message) hears of each round of merges."""
-    work = WorkingMesh(mesh.positions, mesh.reference, mesh.elements.copy(),
-                       mesh.part.copy(), mesh.kind.copy())
+    frozen nodes held (input_held: surface.input_holders' holder and origin).  report(round,
+    message) hears of each round of merges."""
+    work = WorkingMesh.of(mesh, *input_held)
     strips = 0
     # strips and merges keep a whole mesh whole: each then judges only the edges it changes
     whole = not bad_elements(work.elements, work.n_nodes).any()
@@ -133,10 +140,22 @@ def _coarsen_once(mesh, source, spec, frozen, report):
         movable, line = movable_nodes(work, frozen)
         pos, ref, now = relocate(work.positions, work.reference, work.elements, movable, line,
                                  STAR_SHORT * spec.target_size, source)
-        work = WorkingMesh(pos, ref, work.elements, work.part, work.kind)
+        # relocation slides nodes within their surface: an element of its star holds
+        # a moved node's input position
+        work = replace(work, positions=pos, reference=ref)
+        work = replace(work, holder=held_where_moved(work, now))
+        # and specks on curved fabric, within the tolerance
+        work, curved = smooth_passes(work, spec, frozen, source)
+        now |= curved
         moved |= now
         ring = now[corner_nodes(work.elements)].any(axis=1)
         dirty[corner_nodes(work.elements[ring]).ravel()] = True
+    # slivers no merge clears: their triangles' sides flipped, then merges again there
+    work, flips = flip_passes(work, spec, frozen)
+    if flips:
+        work, count, _ = merge_passes(work, spec, frozen, np.ones(work.n_nodes, dtype=bool),
+                                      True, whole)
+        passes += count
     work = join_triangles(work, spec.tolerance)
     kind = _strained_flats_transient(work)
     pos, ref, el, nodes = _compact(work.positions, work.reference, work.elements)

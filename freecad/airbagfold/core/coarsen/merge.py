@@ -10,13 +10,13 @@ from functools import partial
 import numpy as np
 
 from ..fidelity import SHARE_LEVELS
-from ..intersect import closest_points_on_triangles
 from ..layered_mesh import is_bend
 from ..quality import aspect_ratio, characteristic_length
 from .elements import (NodeStars, bad_elements, corner_nodes, cyclic_nodes, shrink_rows,
                        touching)
 from .features import feature_lines
 from .metrics import element_metrics, per_candidate
+from .surface import HeldPoints, held_points, nearness, renumbered
 from .spec import (BEND_ASPECT, CANDIDATE_FACTOR, MAX_ASPECT, MAX_SIDE_FACTOR, MAX_WARPAGE,
                    METRIC_RTOL, MIN_JACOBIAN, NORMAL_COS, RESCUE_GAIN, RESCUE_JACOBIAN,
                    SLIVER_FACTOR, SPECK_CHEAPER, SPECK_FACTOR, SPECK_NORMAL_COS, SPECK_STRAIN,
@@ -36,6 +36,8 @@ class MergeTrial:
     star_nodes: np.ndarray      # per row, (k, 4) that element's nodes, cyclic
     new_elements: np.ndarray    # per row, the element the merge makes of it
     alive: np.ndarray           # per row, False where the element vanishes
+    held: HeldPoints            # the input nodes the new elements must stay near
+    held_row: np.ndarray        # per held node, the row whose new element is nearest
 
 
 def merge_passes(work, spec, frozen, dirty, settle, whole=None):
@@ -91,11 +93,17 @@ def merge_pass(work, spec, skip, whole=False):
         keep[changed[~trial.alive[rows]]] = False
         out[changed[trial.alive[rows]]] = trial.new_elements[rows & trial.alive]
         out = out[keep]
+        # the winners' new elements hold the input nodes near them
+        holder = work.holder.copy()
+        held = chosen[trial.held.candidate] & (trial.held_row >= 0)
+        holder[trial.held.node[held]] = trial.star_element[trial.held_row[held]]
+        holder = renumbered(holder, keep)
         touched = np.zeros(n_nodes, dtype=bool)
         touched[nodes_of_star[rows].ravel()] = True
         bad = bad_elements(out, n_nodes, near=touched if whole else None)
         if not bad.any():
-            return work.with_elements(out, work.part[keep], work.kind[keep]), touched
+            return (work.with_elements(out, work.part[keep], work.kind[keep], holder),
+                    touched)
         bad_nodes = np.zeros(n_nodes, dtype=bool)
         corners = out[bad]
         bad_nodes[corners[corners >= 0]] = True
@@ -141,8 +149,8 @@ def check_merges(work, cand, stars, lines, spec):
       fold maps both isometrically; merges across chord lines would shorten the chord by
       1 - cos of half the chord angle, 7.6 % at 4 rows per half turn, so bend rows are
       kept);
-    - stay within the geometric tolerance of the input surface (the removed node's
-      distance to the new elements), keep their normals, turn no more than
+    - stay within the geometric tolerance of the input nodes (the removed node and the
+      input nodes its star holds, surface.py), keep their normals, turn no more than
       180 / bend_rows degrees against each other where they meet at the kept node, and
       keep or improve the star's worst shape (characteristic length; aspect ratio,
       warpage and scaled Jacobian unless within good limits) with sides no longer than
@@ -195,8 +203,8 @@ def check_merges(work, cand, stars, lines, spec):
     has_speck = cl_old < SPECK_FACTOR * spec.target_size
     sliver = SLIVER_FACTOR * spec.target_size
     cheaper = (has_speck & (cl_new >= 0.5 * cl_old)
-               & (SPECK_CHEAPER * per(_scaling_mass(m_new, sliver), nci, np.add, 0.0)
-                  <= per(_scaling_mass(m_old, sliver), ci, np.add, 0.0)))
+               & (SPECK_CHEAPER * per(scaling_mass(m_new, sliver), nci, np.add, 0.0)
+                  <= per(scaling_mass(m_old, sliver), ci, np.add, 0.0)))
     speck = (has_speck & (cl_new >= RESCUE_GAIN * cl_old)) | cheaper
     strong |= speck
     longest = per(m_new.ref_side, nci, np.maximum, 0.0)
@@ -243,15 +251,21 @@ def check_merges(work, cand, stars, lines, spec):
     tests["normal"] = per(bad.astype(float), nci, np.maximum, 0.0) == 0
     # the new elements of a star turn no more than a bend row does
     tests["rows"] = _star_turn_ok(m_new.normal, nci, len(cand), np.pi / spec.bend_rows)
-    # geometric tolerance: the removed node lies on the new surface (worked out for the
-    # candidates that pass every other test only: the distances are the dearest test)
-    rest = np.logical_and.reduce(list(tests.values()))[nci]
-    tests["tolerance"] = _distance_to_star(pos, ne[rest], nci[rest], a,
-                                           len(cand)) <= spec.tolerance
-    return MergeTrial(tests, ci, e, old, new_el, alive)
+    # geometric tolerance: the removed node, and the input nodes the old star held,
+    # lie within it of the new elements (surface: worked out for the candidates that
+    # pass every other test only, the distances being the dearest test)
+    passing = np.logical_and.reduce(list(tests.values()))
+    rest = passing[nci]
+    rows = passing[ci]
+    passed = np.flatnonzero(passing)
+    held = held_points(work.holder, len(el), e[rows], ci[rows], a[passed], passed)
+    near = nearness(pos, work.origin, ne[rest], nci[rest], held, len(cand))
+    tests["tolerance"] = passing & (near.worst <= spec.tolerance)
+    held_row = np.where(near.row >= 0, live[np.flatnonzero(rest)][np.maximum(near.row, 0)], -1)
+    return MergeTrial(tests, ci, e, old, new_el, alive, held, held_row)
 
 
-def _scaling_mass(metrics, length):
+def scaling_mass(metrics, length):
     """Per element, the mass (as reference area) that mass scaling to the time step of
     an element `length` mm long adds to it: 0 where it is not shorter."""
     short = np.minimum(length / np.maximum(metrics.length, 1e-300), 1e150)
@@ -270,22 +284,6 @@ def _star_turn_ok(normals, nci, n_cand, limit):
     worst = np.ones(n_cand)
     np.minimum.at(worst, nci, cos)
     return worst >= np.cos(limit) - 1e-9
-
-
-def _distance_to_star(pos, new_el, nci, a, n_cand):
-    """Least distance from each candidate's removed node to its new elements."""
-    out = np.full(n_cand, np.inf)
-    if len(new_el) == 0:
-        return out
-    quad = new_el[:, 3] >= 0
-    tris = np.concatenate([new_el[:, :3], new_el[quad][:, [0, 2, 3]]])
-    owner = np.concatenate([nci, nci[quad]])
-    x = pos[a[owner]].T
-    v = pos[tris].transpose(1, 2, 0)
-    q, _ = closest_points_on_triangles(x, v)
-    d = np.linalg.norm(q - x, axis=0)
-    np.minimum.at(out, owner, d)
-    return out
 
 
 def _independent(ok, ci, nodes_of_star, n_nodes):

@@ -4,7 +4,7 @@ seam segment shorter than STRIP_FACTOR x the target (where a bend row line met t
 beside a seam node, the re-mesh keeping the rim), along both seams, with the panel sliver
 beside it.  A collapse passes the same metric, shape and feature tests as a merge.
 """
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import partial
 
 import numpy as np
@@ -16,6 +16,7 @@ from .elements import (NodeStars, bad_elements, corner_nodes, cyclic_nodes, shri
                        touching)
 from .features import feature_lines
 from .metrics import element_metrics, per_candidate
+from .surface import held_at, renumbered
 from .spec import (MAX_ASPECT, MAX_SIDE_FACTOR, MAX_WARPAGE, METRIC_RTOL, MIN_JACOBIAN,
                    NORMAL_COS, RESCUE_GAIN, STRONG_WARPAGE)
 
@@ -64,7 +65,12 @@ def strip_pass(work, spec, frozen, whole=False):
         near[corner_nodes(el[moved[corner_nodes(el)].any(axis=1)]).ravel()] = True
     if bad_elements(new_el, work.n_nodes, near).any():   # a strip that breaks the edges: none at all
         return work, 0
-    return work.with_elements(new_el, work.part[keep], work.kind[keep]), done
+    # a removed node is held by an element at the node it went into (the collapse
+    # keeps the fabric within NORMAL_COS of its plane; later changes keep it near)
+    removed = np.flatnonzero(target != np.arange(work.n_nodes))
+    out = work.with_elements(new_el, work.part[keep], work.kind[keep],
+                             renumbered(work.holder, keep))
+    return replace(out, holder=held_at(out, removed, target[removed])), done
 
 
 def _ring_collapses(el, c4, rings):
