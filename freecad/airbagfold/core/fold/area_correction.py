@@ -13,7 +13,8 @@ import numpy as np
 from ..fidelity import strained_area
 from ..geometry import area_gradient, element_areas
 from ..topology import element_any
-from .rate_field import coupled, rate_edges, spd_factor
+from .rate_field import coupled, rate_edges
+from .sparse_factor import spd_factor
 from .spec import AREA_STEPS, AREA_TOLERANCE, MAX_AREA_SHIFT
 
 # a uniform stretch this small is taken without trying the least-shear correction: it
@@ -27,14 +28,15 @@ def keep_area(folded, max_step, joined, share):
     (fidelity.strained_area).  `folded`: a FoldedCut; max_step: an element size; share < 1
     restores only that share of the defect.  Returns the positions, rho and the relative
     change of the total area left."""
-    uniform = _uniform_stretch(folded, max_step, share)
+    reference_area = float(element_areas(folded.mesh.reference, folded.mesh.elements).sum())
+    uniform = _uniform_stretch(folded, max_step, share, reference_area)
     if uniform is not None and uniform[3] <= UNIFORM_ENOUGH:
         uniform = uniform[:3]
         if uniform[2] <= AREA_TOLERANCE:
             return uniform        # no edge stretched by 1 % more: as good as it gets
     elif uniform is not None:
         uniform = uniform[:3]
-    least_shear = _least_shear(folded, max_step, joined, share)
+    least_shear = _least_shear(folded, max_step, joined, share, reference_area)
     if uniform is None or least_shear[2] < uniform[2] - AREA_TOLERANCE:
         return least_shear
     if uniform[2] < least_shear[2] - AREA_TOLERANCE:
@@ -47,7 +49,7 @@ def keep_area(folded, max_step, joined, share):
     return uniform if cost[1] < cost[0] else least_shear
 
 
-def _uniform_stretch(folded, max_step, share):
+def _uniform_stretch(folded, max_step, share, reference_area):
     """The folded flats stretched uniformly across the line: rho changes by c d at a node
     the distance d = t - pi rho beyond the end of its bend, so the flat grows by pi c and
     the bend keeps its rows.  c by Newton steps on the total area.  Returns the positions,
@@ -56,35 +58,61 @@ def _uniform_stretch(folded, max_step, share):
     cut, positions, t, rho = folded.mesh, folded.positions, folded.across, folded.rho
     s, nvec = folded.axis.frame.sign, folded.axis.frame.normal
     el = cut.elements
-    reference_area = float(element_areas(cut.reference, el).sum())
     free = folded.moving & ~folded.rolled & (folded.phase > 1.0 + 1e-9)
     if not free.any():
         return None
     beyond = np.maximum(t[free] - np.pi * rho[free], 0.0)
-    direction = (np.pi * s * beyond)[:, None] * nvec       # d position / dc
-    sub = el[element_any(free, el)]
-    sub_area = float(element_areas(positions, sub).sum())
-    target = reference_area - float(element_areas(positions, el).sum()) + sub_area
+    touching = element_any(free, el)
+    # every node moves along nvec, linearly in c: each triangle's doubled area vector is
+    # n0 + c n1 (the c^2 term is nvec x nvec = 0), so the Newton steps need no gathers
+    shift = np.zeros(cut.n_nodes)
+    shift[free] = np.pi * s * beyond
+    n0, n1 = _area_vectors_along(positions, el[touching], shift, nvec)
+    target = reference_area - float(element_areas(positions, el[~touching]).sum())
+    sub_area = 0.5 * float(np.sqrt(_dot(n0, n0)).sum())
     target += (1.0 - share) * (sub_area - target)
-    c, corrected = 0.0, positions.copy()
+    c = 0.0
     for _ in range(AREA_STEPS):
-        defect = float(element_areas(corrected, sub).sum()) - target
+        n = n0 + c * n1
+        length = np.sqrt(_dot(n, n))
+        defect = 0.5 * float(length.sum()) - target
         if abs(defect) <= AREA_TOLERANCE * reference_area:
             break
-        gain = float(np.sum(area_gradient(corrected, sub)[free] * direction))
+        gain = 0.5 * float((_dot(n, n1) / np.maximum(length, 1e-300)).sum())
         if not abs(gain) > 0:
             return None
         c -= defect / gain
         if np.pi * abs(c) * float(beyond.max()) > MAX_AREA_SHIFT * max_step:
             return None
-        corrected[free] = positions[free] + c * direction
-    defect = float(element_areas(corrected, sub).sum()) - target
+    n = n0 + c * n1
+    defect = 0.5 * float(np.sqrt(_dot(n, n)).sum()) - target
+    corrected = positions.copy()
+    corrected[free] += (c * shift[free])[:, None] * nvec
     new_rho = rho.copy()
     new_rho[free] += c * beyond
     return corrected, new_rho, abs(defect) / reference_area, np.pi * abs(c)
 
 
-def _least_shear(folded, max_step, joined, share):
+def _dot(u, v):
+    return u[0] * v[0] + u[1] * v[1] + u[2] * v[2]
+
+
+def _area_vectors_along(positions, elements, shift, direction):
+    """(3, k) n0 and n1 of the k triangles of `elements` (quads as the two of diagonal
+    0-2, as element_areas measures them): a triangle's doubled area vector is n0 + c n1
+    when every node moves by c shift[node] along the unit `direction`."""
+    quad = elements[:, 3] >= 0
+    tri = np.concatenate([elements[:, :3], elements[quad][:, [0, 2, 3]]])
+    x = np.take(positions, tri, axis=0)                  # (k, 3 corners, 3)
+    u, w = x[:, 1] - x[:, 0], x[:, 2] - x[:, 0]
+    du = shift[tri[:, 1]] - shift[tri[:, 0]]
+    dw = shift[tri[:, 2]] - shift[tri[:, 0]]
+    n0 = np.cross(u, w).T
+    n1 = (du[:, None] * np.cross(direction, w) + dw[:, None] * np.cross(u, direction)).T
+    return n0, n1
+
+
+def _least_shear(folded, max_step, joined, share, reference_area):
     """The least-shear correction.
 
     On the mirrored flat a node lies at -(t - pi rho) across the line, so the area of the
@@ -100,7 +128,6 @@ def _least_shear(folded, max_step, joined, share):
                                       folded.rho, folded.radius)
     s, nvec = folded.axis.frame.sign, folded.axis.frame.normal
     el = cut.elements
-    reference_area = float(element_areas(cut.reference, el).sum())
     free = folded.moving & ~folded.rolled & (folded.phase > 1.0 + 1e-9)
     touching = element_any(free, el)
     sub = el[touching]

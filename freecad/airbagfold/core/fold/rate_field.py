@@ -13,12 +13,12 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
-from scipy.sparse.linalg import splu
 from scipy.spatial import cKDTree
 
 from ..geometry import element_areas
 from ..layered_mesh import KIND_RIM, LayeredMesh, is_bend
 from ..topology import edge_incidence, element_any
+from .sparse_factor import spd_factor
 from .spec import (ACROSS_FRACTION, ALONG_FRACTION, BEND_SLOPE, CONNECTOR_STIFFNESS, NESTED,
                    NESTED_REACH, OBLIQUE_FRACTION, PATCH_DEVIATION, REST_STEPS,
                    REST_TOLERANCE)
@@ -118,14 +118,6 @@ def coupled(diag, ia, ib, weight):
     return sp.csr_matrix((np.concatenate([diag, -weight, -weight]),
                           (np.concatenate([np.arange(m), ia, ib]),
                            np.concatenate([np.arange(m), ib, ia]))), shape=(m, m)).tocsc()
-
-
-def spd_factor(matrix):
-    """LU factors of a symmetric, diagonally dominant matrix (the rate field's couplings):
-    SuperLU in symmetric mode, minimum degree ordering on A + A^T and no pivoting, a quarter
-    faster here than its default (that ordering without symmetric mode is very slow)."""
-    return splu(matrix.tocsc(), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
-                options={"SymmetricMode": True})
 
 
 def solve_rho(problem, free=None, held=None):
