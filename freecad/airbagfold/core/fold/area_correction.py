@@ -62,54 +62,31 @@ def _uniform_stretch(folded, max_step, share, reference_area):
     if not free.any():
         return None
     beyond = np.maximum(t[free] - np.pi * rho[free], 0.0)
+    direction = (np.pi * s * beyond)[:, None] * nvec       # d position / dc
     touching = element_any(free, el)
-    # every node moves along nvec, linearly in c: each triangle's doubled area vector is
-    # n0 + c n1 (the c^2 term is nvec x nvec = 0), so the Newton steps need no gathers
-    shift = np.zeros(cut.n_nodes)
-    shift[free] = np.pi * s * beyond
-    n0, n1 = _area_vectors_along(positions, el[touching], shift, nvec)
-    target = reference_area - float(element_areas(positions, el[~touching]).sum())
-    sub_area = 0.5 * float(np.sqrt(_dot(n0, n0)).sum())
+    sub = el[touching]
+    areas = element_areas(positions, el)
+    sub_area = float(areas[touching].sum())
+    target = reference_area - float(areas.sum()) + sub_area
     target += (1.0 - share) * (sub_area - target)
-    c = 0.0
+    c, corrected = 0.0, positions.copy()
+    area = sub_area                          # of the sub-mesh, as corrected so far
     for _ in range(AREA_STEPS):
-        n = n0 + c * n1
-        length = np.sqrt(_dot(n, n))
-        defect = 0.5 * float(length.sum()) - target
+        defect = area - target
         if abs(defect) <= AREA_TOLERANCE * reference_area:
             break
-        gain = 0.5 * float((_dot(n, n1) / np.maximum(length, 1e-300)).sum())
+        gain = float(np.sum(area_gradient(corrected, sub)[free] * direction))
         if not abs(gain) > 0:
             return None
         c -= defect / gain
         if np.pi * abs(c) * float(beyond.max()) > MAX_AREA_SHIFT * max_step:
             return None
-    n = n0 + c * n1
-    defect = 0.5 * float(np.sqrt(_dot(n, n)).sum()) - target
-    corrected = positions.copy()
-    corrected[free] += (c * shift[free])[:, None] * nvec
+        corrected[free] = positions[free] + c * direction
+        area = float(element_areas(corrected, sub).sum())
+    defect = area - target
     new_rho = rho.copy()
     new_rho[free] += c * beyond
     return corrected, new_rho, abs(defect) / reference_area, np.pi * abs(c)
-
-
-def _dot(u, v):
-    return u[0] * v[0] + u[1] * v[1] + u[2] * v[2]
-
-
-def _area_vectors_along(positions, elements, shift, direction):
-    """(3, k) n0 and n1 of the k triangles of `elements` (quads as the two of diagonal
-    0-2, as element_areas measures them): a triangle's doubled area vector is n0 + c n1
-    when every node moves by c shift[node] along the unit `direction`."""
-    quad = elements[:, 3] >= 0
-    tri = np.concatenate([elements[:, :3], elements[quad][:, [0, 2, 3]]])
-    x = np.take(positions, tri, axis=0)                  # (k, 3 corners, 3)
-    u, w = x[:, 1] - x[:, 0], x[:, 2] - x[:, 0]
-    du = shift[tri[:, 1]] - shift[tri[:, 0]]
-    dw = shift[tri[:, 2]] - shift[tri[:, 0]]
-    n0 = np.cross(u, w).T
-    n1 = (du[:, None] * np.cross(direction, w) + dw[:, None] * np.cross(u, direction)).T
-    return n0, n1
 
 
 def _least_shear(folded, max_step, joined, share, reference_area):

@@ -40,29 +40,29 @@ def fold(mesh, spec, check_penetration=True):
     spec.validate()
     clear_task = FoldTask(mesh, spec, axis_base(mesh, spec, False), _edge_scale(mesh))
     if not check_penetration:
-        return _fold_at(clear_task, check_penetration, True)
+        return _fold_at(clear_task, check_penetration, True)[0]
     tight_base = axis_base(mesh, spec, True)
     if tight_base >= clear_task.axis_base - 1e-9:
-        return _fold_at(clear_task, check_penetration, True)
+        return _fold_at(clear_task, check_penetration, True)[0]
     # the tight axis without the last resorts (relaxed retries, area shares): should it
     # not keep the area, the clear axis gets them, so that a refusal costs one ladder of them
     try:
         tight = _fold_at(replace(clear_task, axis_base=tight_base), check_penetration, False)
-        if area_change(tight) > MAX_AREA_CHANGE:
+        if tight[1] > MAX_AREA_CHANGE:
             tight = None
     except AirbagFoldError:
         tight = None
-    if tight is not None and area_change(tight) <= AREA_KEPT:
-        return tight
+    if tight is not None and tight[1] <= AREA_KEPT:
+        return tight[0]
     try:
         clear = _fold_at(clear_task, check_penetration, True)
     except AirbagFoldError:
         if tight is None:
             raise
-        return tight
-    if tight is not None and area_change(tight) < area_change(clear):
-        return tight
-    return clear
+        return tight[0]
+    if tight is not None and tight[1] < clear[1]:
+        return tight[0]
+    return clear[0]
 
 
 def _fold_with(task, attempt):
@@ -90,7 +90,8 @@ def _fold_with(task, attempt):
 
 def _fold_at(task, check_penetration, last_resort):
     """fold() with the axis half the width beyond `task.axis_base`; without the last
-    resorts (relaxed retries, area shares) unless `last_resort`."""
+    resorts (relaxed retries, area shares) unless `last_resort`.  Returns the folded mesh
+    and its relative area change (abs)."""
     mesh, spec, h = task.mesh, task.spec, task.element_size
     holds = [(True, CONNECTOR_PULLS[0])] + [(False, pull) for pull in CONNECTOR_PULLS]
     good, last = [], None
@@ -129,8 +130,7 @@ def _fold_at(task, check_penetration, last_resort):
     if relaxed and not any(change <= AREA_KEPT for _, change in good):
         # all attempts again, relaxed
         try:
-            out = _fold_at(relaxed_task, check_penetration, False)
-            good.append((out, area_change(out)))
+            good.append(_fold_at(relaxed_task, check_penetration, False))
         except AirbagFoldError:
             pass
     if last_resort and not any(change <= AREA_KEPT for _, change in good):
@@ -154,15 +154,14 @@ def _fold_at(task, check_penetration, last_resort):
                 + (_package_hint(mesh, spec) or "try a larger width or another fold line"))
         good = [g for g, e in zip(good, stretch) if e <= MAX_STRETCH]
     if good:
-        out = good[0][0] if len(good) == 1 else _best(good)   # rolling or holding bends
-        out = _tension_free(task, check_penetration, out)
-        change = signed_area_change(out)
-        if last_resort and abs(change) > MAX_AREA_CHANGE:
+        chosen = good[0] if len(good) == 1 else _best(good)   # rolling or holding bends
+        out, change = _tension_free(task, check_penetration, chosen)
+        if last_resort and change > MAX_AREA_CHANGE:
             raise AirbagFoldError(
-                f"the fold would change the fabric area by {100 * change:+.2f} % (more than "
-                f"{100 * MAX_AREA_CHANGE:g} %): the fabric cannot follow where the line "
-                f"crosses earlier folds; try another line or a larger width")
-        return out
+                f"the fold would change the fabric area by {100 * signed_area_change(out):+.2f}"
+                f" % (more than {100 * MAX_AREA_CHANGE:g} %): the fabric cannot follow where "
+                f"the line crosses earlier folds; try another line or a larger width")
+        return out, change
     if last is None:
         raise AirbagFoldError("the fold found no way to bend the fabric at this line; try "
                               "a larger width or another fold line")
@@ -175,7 +174,8 @@ def _fold_at(task, check_penetration, last_resort):
 
 
 def _tension_free(task, check_penetration, chosen):
-    """`chosen`, or the tension-free attempt if it strains clearly less fabric: its
+    """`chosen` (a (mesh, area change) pair), or the tension-free attempt's pair if it
+    strains clearly less fabric: its
     connectors held on their outermost layer's rate (rate_field.outermost_rate), so that
     no layer is stretched to meet an inner one; the first of OUTERMOST_PULLS that keeps
     the area, does not penetrate and passes MAX_STRETCH is kept if it leaves at most
@@ -186,7 +186,8 @@ def _tension_free(task, check_penetration, chosen):
             continue
         if check_penetration and penetrates(out, task.mesh, task.spec, task.element_size):
             continue
-        return out if strain_cost(out) <= OUTERMOST_GAIN * strain_cost(chosen) else chosen
+        return (out, change) if strain_cost(out) <= OUTERMOST_GAIN * strain_cost(chosen[0]) \
+            else chosen
     return chosen
 
 
@@ -229,11 +230,11 @@ def _kept_share(task, check_penetration):
 def _best(candidates):
     """Of folds that do not penetrate, (mesh, area change) pairs: the one that strains the
     fabric least among those that keep the area (within AREA_KEPT), else the one that keeps
-    the area best."""
-    kept = [c for c, change in candidates if change <= AREA_KEPT]
+    the area best; the pair."""
+    kept = [c for c in candidates if c[1] <= AREA_KEPT]
     if kept:
-        return min(kept, key=lambda c: edge_strain(c)["transient"]["p99_percent"] or 0.0)
-    return min(candidates, key=lambda c: c[1])[0]
+        return min(kept, key=lambda c: edge_strain(c[0])["transient"]["p99_percent"] or 0.0)
+    return min(candidates, key=lambda c: c[1])
 
 
 def _edge_scale(mesh):

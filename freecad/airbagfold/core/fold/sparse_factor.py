@@ -8,14 +8,16 @@ quarter of a factorisation, so it is kept for the patterns seen last and the mat
 factored in that order (docs/benchmarks.md, "Folding").
 """
 import numpy as np
+import scipy.sparse as sp
 from scipy.sparse.linalg import splu
 
 _KEPT = 4           # orderings kept (a fold's rate fields and area corrections)
-_orderings = []     # (indptr, indices, order) of the patterns factored last, newest first
+_orderings = []     # (indptr, indices, rank) of the patterns factored last, newest first
 
 
 class SpdFactor:
-    """LU factors of matrix[order][:, order]; solve() takes and gives unpermuted vectors."""
+    """LU factors of the matrix with its unknowns taken in the order `order` (None: as
+    they are); solve() takes and gives vectors in the matrix's own order."""
 
     def __init__(self, lu, order):
         self.lu, self.order = lu, order
@@ -35,27 +37,36 @@ def _factor(matrix, permc_spec):
                 options={"SymmetricMode": True})
 
 
-def _known_order(matrix):
-    for indptr, indices, order in _orderings:
+def _known_ordering(matrix):
+    for indptr, indices, rank in _orderings:
         if len(indices) == matrix.nnz and np.array_equal(indptr, matrix.indptr) \
                 and np.array_equal(indices, matrix.indices):
-            return order
+            return rank
     return None
+
+
+def _in_order(matrix, rank):
+    """The matrix with unknown i renumbered rank[i], as SuperLU holds it when it has found
+    that ordering itself: columns moved, each column's rows left in their old order (so
+    that the factorisation, its arithmetic included, is the same to the bit)."""
+    moved = matrix[:, np.argsort(rank)]
+    out = sp.csc_matrix((moved.data, rank[moved.indices], moved.indptr), shape=matrix.shape)
+    out.has_canonical_format = True         # no duplicates; unsorted on purpose
+    return out
 
 
 def spd_factor(matrix):
     """LU factors (an SpdFactor) of a symmetric, diagonally dominant sparse matrix:
     SuperLU in symmetric mode, minimum degree ordering on A + A^T (a quarter faster here
     than its default), that ordering reused for a matrix of a pattern factored lately."""
-    matrix = matrix.tocsc()
+    matrix = sp.csc_matrix(matrix)
     matrix.sort_indices()
-    order = _known_order(matrix)
-    if order is not None:
-        return SpdFactor(_factor(matrix[order][:, order].tocsc(), "NATURAL"), order)
+    rank = _known_ordering(matrix)
+    if rank is not None:
+        return SpdFactor(_factor(_in_order(matrix, rank), "NATURAL"), np.argsort(rank))
     lu = _factor(matrix, "MMD_AT_PLUS_A")
-    # SuperLU factors Pr A Pc; symmetric mode without pivoting makes Pr = Pc^T, so the
-    # factors are those of A[order][:, order]
-    _orderings.insert(0, (matrix.indptr.copy(), matrix.indices.copy(),
-                          np.argsort(lu.perm_c)))
+    # SuperLU factors Pr A Pc, unknown i taken as perm_c[i]; symmetric mode without
+    # pivoting makes Pr = Pc^T
+    _orderings.insert(0, (matrix.indptr.copy(), matrix.indices.copy(), lu.perm_c.copy()))
     del _orderings[_KEPT:]
     return SpdFactor(lu, None)
