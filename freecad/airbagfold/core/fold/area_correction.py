@@ -109,8 +109,9 @@ def _least_shear(folded, max_step, joined, share, reference_area):
     touching = element_any(free, el)
     sub = el[touching]
     # only the elements touching free nodes change area: the rest is summed once
-    target = reference_area - float(element_areas(positions, el[~touching]).sum())
-    defect = float(element_areas(positions, sub).sum()) - target
+    areas = element_areas(positions, el)
+    target = reference_area - float(areas[~touching].sum())
+    defect = float(areas[touching].sum()) - target
     target += (1.0 - share) * defect
     defect *= share
     if abs(defect) <= AREA_TOLERANCE * reference_area or not free.any():

@@ -7,7 +7,7 @@ within one chord; a moving node then lies on its chord of the half turn at the s
 t / (pi rho), and beyond t = pi rho on the folded flat, mirrored.  An earlier bend parallel
 to the line, on the folded flat, may roll instead (rolling.py).
 """
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -29,6 +29,9 @@ class FoldTask:
     spec: FoldSpec
     axis_base: float            # the axis lies half the width beyond it (see axis.axis_base)
     element_size: float         # h, a typical element size of `mesh`
+    # what the attempts share (the rate field's couplings); new with every task, replace()
+    # included
+    memo: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
 
 @dataclass(frozen=True)
@@ -144,7 +147,7 @@ def fold_cut(task, attempt):
         # fabric riding a rolling bend's path is mapped by the bend
         free, held = unfree(mesh, free, held, in_bend_nodes)
     problem = RateProblem(mesh, radius_eff, moving, bend_zone, t, attempt.connector_pull,
-                          exclude, attempt.joined, attempt.outermost)
+                          exclude, attempt.joined, attempt.outermost, task.memo)
     rho, free = solve_unbent(problem, free, held, n_rows)
     for bend in bends:
         bend.set_rho(v, z, rho, tol)

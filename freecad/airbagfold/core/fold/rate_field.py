@@ -136,47 +136,29 @@ def solve_rho(problem, free=None, held=None):
     """
     mesh, radius_eff, moving, bend_zone = (problem.mesh, problem.isometric, problem.moving,
                                            problem.bend_zone)
-    connector_pull, exclude, along_t = problem.connector_pull, problem.exclude, problem.across
-    joined, outermost = problem.joined, problem.outermost
     n = mesh.n_nodes
     rho = radius_eff.copy()
     if not moving.any():
         return rho
-    # only elements touching the moving part matter
-    el_all = mesh.elements
-    touching = element_any(moving, el_all)
-    if exclude is not None:
-        touching &= ~exclude              # rolling bends: their layers keep their own rho
-    elements = el_all[touching]
-    a, b, weight, conn_nodes, area, ties = rate_edges(mesh.positions, elements,
-                                                       mesh.kind[touching], radius_eff,
-                                                       along_t, joined)
-    keep = moving[a] & moving[b]
-    ring_edges = (a[~keep], b[~keep], weight[~keep]) if joined else None
-    a, b, weight = a[keep], b[keep], weight[keep]
-    index = -np.ones(n, dtype=np.int64)
-    index[moving] = np.arange(np.count_nonzero(moving))
-    m = np.count_nonzero(moving)
-    ia, ib = index[a], index[b]
+    c = _couplings(problem)
     # pull toward isometry near the fold line, weighted like strain energy (area / (pi R)^2)
     if free is not None:
         bend_zone = bend_zone & ~free
-    pull = np.where(bend_zone, node_areas(mesh.positions, elements, n, area)
-                    / np.maximum(np.pi * radius_eff, 1e-12) ** 2, 0.0)[moving]
+    pull = np.where(bend_zone, c.node_area / np.maximum(np.pi * radius_eff, 1e-12) ** 2,
+                    0.0)[moving]
     pull = pull + 1e-9 * (1.0 + pull.max(initial=0.0))      # keeps isolated parts regular
     # A connector's nodes are pulled to their own isometric values; being stiff across, it
     # takes their mean: the value at its mid-height, the mean of the two layers it joins.
     # Every fibre of fabric along t then ends at a connector whose rho is the mean of the
     # fibres meeting there, and that is what makes the total area change vanish: a layer's
     # area changes by pi (R_iso - rho_at_fibre_end) per unit length of fold line.
-    if held is not None:
-        conn_nodes = held
-    pull = np.where(conn_nodes[moving], connector_pull, pull)
-    diag = pull + np.bincount(ia, weight, m) + np.bincount(ib, weight, m)
-    target = outermost_rate(radius_eff, conn_nodes & moving, ties) if outermost \
+    conn_nodes = c.conn_nodes if held is None else held
+    pull = np.where(conn_nodes[moving], problem.connector_pull, pull)
+    diag = pull + c.sum_a + c.sum_b
+    target = outermost_rate(radius_eff, conn_nodes & moving, c.ties) if problem.outermost \
         else radius_eff
     rhs = pull * target[moving]
-    matrix = coupled(diag, ia, ib, weight)
+    matrix = c.matrix(diag)
     factor = spd_factor(matrix)
     values = factor.solve(rhs)
     # the bend, wherever this leaves it within PATCH_DEVIATION of its isometric rate,
@@ -193,10 +175,75 @@ def solve_rho(problem, free=None, held=None):
             values[~exact] = _solve_rest(matrix, factor, rhs, exact, iso[exact],
                                          values[~exact])
     rho[moving] = values
-    if joined:
-        _extend_rho(rho, radius_eff, moving, *ring_edges,
-                    node_areas(mesh.positions, elements, n, area))
+    if problem.joined:
+        _extend_rho(rho, radius_eff, moving, *c.ring_edges, c.node_area)
     return rho
+
+
+@dataclass(frozen=True)
+class Couplings:
+    """What solve_rho assembles before the pulls, the same for every attempt of a fold
+    with the same earlier bends joined and none rolling: the couplings between the moving
+    nodes (unknowns ia, ib, weight), their sums per unknown, the connector nodes and ties
+    (see rate_edges), the edges to the stationary ring (joined only) and the node areas."""
+    ia: np.ndarray
+    ib: np.ndarray
+    weight: np.ndarray
+    sum_a: np.ndarray
+    sum_b: np.ndarray
+    conn_nodes: np.ndarray
+    ties: tuple
+    ring_edges: tuple
+    node_area: np.ndarray
+    template: object            # the matrix with the couplings, or None (see matrix())
+    diagonal: np.ndarray        # where template.data holds the diagonal
+
+    def matrix(self, diag):
+        """coupled(diag, ia, ib, weight), from the template when there is one: the same
+        matrix to the bit (no coupling lies on the diagonal)."""
+        if self.template is None:
+            return coupled(diag, self.ia, self.ib, self.weight)
+        out = self.template.copy()
+        out.data[self.diagonal] = diag
+        return out
+
+
+def _couplings(problem):
+    """The Couplings of a RateProblem, from problem.memo when an attempt of the same fold
+    built them (the key: how earlier bends are joined; none rolling)."""
+    key = ("couplings", problem.joined)
+    memo = problem.memo if problem.exclude is None else None
+    if memo is not None and key in memo:
+        return memo[key]
+    mesh, moving = problem.mesh, problem.moving
+    n = mesh.n_nodes
+    # only elements touching the moving part matter
+    el_all = mesh.elements
+    touching = element_any(moving, el_all)
+    if problem.exclude is not None:
+        touching &= ~problem.exclude      # rolling bends: their layers keep their own rho
+    elements = el_all[touching]
+    a, b, weight, conn_nodes, area, ties = rate_edges(mesh.positions, elements,
+                                                       mesh.kind[touching], problem.isometric,
+                                                       problem.across, problem.joined)
+    keep = moving[a] & moving[b]
+    ring_edges = (a[~keep], b[~keep], weight[~keep]) if problem.joined else None
+    a, b, weight = a[keep], b[keep], weight[keep]
+    index = -np.ones(n, dtype=np.int64)
+    index[moving] = np.arange(np.count_nonzero(moving))
+    m = np.count_nonzero(moving)
+    ia, ib = index[a], index[b]
+    template = diagonal = None
+    if memo is not None and not (ia == ib).any():
+        template = coupled(np.ones(m), ia, ib, weight)
+        rows = np.repeat(np.arange(m), np.diff(template.indptr))     # CSC: column of each
+        diagonal = np.flatnonzero(template.indices == rows)
+    c = Couplings(ia, ib, weight, np.bincount(ia, weight, m), np.bincount(ib, weight, m),
+                  conn_nodes, ties, ring_edges, node_areas(mesh.positions, elements, n, area),
+                  template, diagonal)
+    if memo is not None:
+        memo[key] = c
+    return c
 
 
 def _solve_rest(matrix, factor, rhs, fixed, fixed_values, start):
@@ -277,6 +324,7 @@ class RateProblem:
     exclude: np.ndarray         # elements left out (rolling bends), or None
     joined: int                 # earlier bends joined: 0, ACROSS or NESTED
     outermost: bool = False     # connectors held on their outermost layer's rate
+    memo: dict = None           # the fold's store for what its attempts share (Couplings)
 
     def solve(self, free=None, held=None):
         return solve_rho(self, free, held)
