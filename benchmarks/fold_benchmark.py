@@ -5,7 +5,8 @@ Run: tools/freecad-python benchmarks/fold_benchmark.py [--sizes 8.8 4.4 2.2] [--
 Meshes come from real Gmsh through FreeCAD (not timed; Gmsh does not give the same mesh
 twice, so --meshes DIR keeps them for runs that must compare like with like); each size
 then runs in its own process so that its peak memory is its own. Prints time per fold
-(of the run with the median total, of --repeats runs of the four folds), total, peak memory
+(of the run with the median total, of --repeats runs of the four folds), total, the
+processor time of the same run (less noisy than the wall clock on a shared machine), peak memory
 (tracemalloc's peak of Python/numpy allocations during the folds, and the process's peak
 RSS), the transient patches' edge strain after the four folds (99th percentile and
 maximum) and the scaling ratio time(160k) / time(10k) / 16.
@@ -100,14 +101,15 @@ def fold_bag(path, check, relax, repeats=1):
     fold(flat, specs[0], check_penetration=check)          # warm-up (imports, caches)
     runs = []
     for _ in range(repeats):
-        times, mesh = [], flat
+        times, cpu, mesh = [], 0.0, flat
         for spec in specs:
-            started = time.perf_counter()
+            started, started_cpu = time.perf_counter(), time.process_time()
             mesh = fold(mesh, spec, check_penetration=check)
             times.append(time.perf_counter() - started)
-        runs.append(times)
+            cpu += time.process_time() - started_cpu
+        runs.append((times, cpu))
     # the run of median total: timings on a shared machine are noisy
-    times = sorted(runs, key=sum)[(len(runs) - 1) // 2]
+    times, cpu = sorted(runs, key=lambda run: sum(run[0]))[(len(runs) - 1) // 2]
     # memory in a second pass: tracing allocations slows numpy down
     tracemalloc.start()
     traced = flat
@@ -119,7 +121,7 @@ def fold_bag(path, check, relax, repeats=1):
     return {"elements": elements, "elements_after": mesh.n_elements, "fold_seconds": times,
             "transient_p99_percent": strain["p99_percent"],
             "transient_max_percent": strain["max_percent"],
-            "total_seconds": sum(times), "peak_traced_bytes": peak,
+            "total_seconds": sum(times), "cpu_seconds": cpu, "peak_traced_bytes": peak,
             "peak_rss_bytes": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024}
 
 
@@ -169,7 +171,8 @@ def main():
             print(f"size {size:4.1f} mm: {row['elements']:7d} elements -> "
                   f"{row['elements_after']:7d}; folds "
                   + " ".join(f"{t:.3f}" for t in row["fold_seconds"])
-                  + f" s; total {row['total_seconds']:.3f} s; peak traced "
+                  + f" s; total {row['total_seconds']:.3f} s (processor "
+                  f"{row['cpu_seconds']:.3f} s); peak traced "
                   f"{row['peak_traced_bytes'] / row['elements']:.0f} B/element, peak RSS "
                   f"{row['peak_rss_bytes'] / 2**20:.0f} MiB; transient strain p99 "
                   f"{row['transient_p99_percent']:.1f} %, max "
