@@ -6,7 +6,7 @@ Meshes come from real Gmsh through FreeCAD (not timed; Gmsh does not give the sa
 twice, so --meshes DIR keeps them for runs that must compare like with like); each size
 then runs in its own process so that its peak memory is its own. Prints time per fold
 (of the run with the median total, of --repeats runs of the four folds), total, the
-processor time of the same run (less noisy than the wall clock on a shared machine), peak memory
+processor time of the same run (all its threads: OpenBLAS may add one), peak memory
 (tracemalloc's peak of Python/numpy allocations during the folds, and the process's peak
 RSS), the transient patches' edge strain after the four folds (99th percentile and
 maximum) and the scaling ratio time(160k) / time(10k) / 16.
