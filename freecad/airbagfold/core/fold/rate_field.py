@@ -134,9 +134,7 @@ def solve_rho(problem, free=None, held=None):
     (docs/method.md, "The attempt ladder").  problem.outermost: connectors pulled to the
     rate of their outermost layer instead of their own (see outermost_rate).
     """
-    mesh, radius_eff, moving, bend_zone = (problem.mesh, problem.isometric, problem.moving,
-                                           problem.bend_zone)
-    n = mesh.n_nodes
+    radius_eff, moving, bend_zone = problem.isometric, problem.moving, problem.bend_zone
     rho = radius_eff.copy()
     if not moving.any():
         return rho
