@@ -13,7 +13,8 @@ import numpy as np
 from ..fidelity import strained_area
 from ..geometry import area_gradient, element_areas
 from ..topology import element_any
-from .rate_field import coupled, rate_edges, spd_factor
+from .rate_field import coupled, rate_edges
+from .sparse_factor import spd_factor
 from .spec import AREA_STEPS, AREA_TOLERANCE, MAX_AREA_SHIFT
 
 # a uniform stretch this small is taken without trying the least-shear correction: it
@@ -27,14 +28,15 @@ def keep_area(folded, max_step, joined, share):
     (fidelity.strained_area).  `folded`: a FoldedCut; max_step: an element size; share < 1
     restores only that share of the defect.  Returns the positions, rho and the relative
     change of the total area left."""
-    uniform = _uniform_stretch(folded, max_step, share)
+    reference_area = float(element_areas(folded.mesh.reference, folded.mesh.elements).sum())
+    uniform = _uniform_stretch(folded, max_step, share, reference_area)
     if uniform is not None and uniform[3] <= UNIFORM_ENOUGH:
         uniform = uniform[:3]
         if uniform[2] <= AREA_TOLERANCE:
             return uniform        # no edge stretched by 1 % more: as good as it gets
     elif uniform is not None:
         uniform = uniform[:3]
-    least_shear = _least_shear(folded, max_step, joined, share)
+    least_shear = _least_shear(folded, max_step, joined, share, reference_area)
     if uniform is None or least_shear[2] < uniform[2] - AREA_TOLERANCE:
         return least_shear
     if uniform[2] < least_shear[2] - AREA_TOLERANCE:
@@ -47,7 +49,7 @@ def keep_area(folded, max_step, joined, share):
     return uniform if cost[1] < cost[0] else least_shear
 
 
-def _uniform_stretch(folded, max_step, share):
+def _uniform_stretch(folded, max_step, share, reference_area):
     """The folded flats stretched uniformly across the line: rho changes by c d at a node
     the distance d = t - pi rho beyond the end of its bend, so the flat grows by pi c and
     the bend keeps its rows.  c by Newton steps on the total area.  Returns the positions,
@@ -56,19 +58,21 @@ def _uniform_stretch(folded, max_step, share):
     cut, positions, t, rho = folded.mesh, folded.positions, folded.across, folded.rho
     s, nvec = folded.axis.frame.sign, folded.axis.frame.normal
     el = cut.elements
-    reference_area = float(element_areas(cut.reference, el).sum())
     free = folded.moving & ~folded.rolled & (folded.phase > 1.0 + 1e-9)
     if not free.any():
         return None
     beyond = np.maximum(t[free] - np.pi * rho[free], 0.0)
     direction = (np.pi * s * beyond)[:, None] * nvec       # d position / dc
-    sub = el[element_any(free, el)]
-    sub_area = float(element_areas(positions, sub).sum())
-    target = reference_area - float(element_areas(positions, el).sum()) + sub_area
+    touching = element_any(free, el)
+    sub = el[touching]
+    areas = element_areas(positions, el)
+    sub_area = float(areas[touching].sum())
+    target = reference_area - float(areas.sum()) + sub_area
     target += (1.0 - share) * (sub_area - target)
     c, corrected = 0.0, positions.copy()
+    area = sub_area                          # of the sub-mesh, as corrected so far
     for _ in range(AREA_STEPS):
-        defect = float(element_areas(corrected, sub).sum()) - target
+        defect = area - target
         if abs(defect) <= AREA_TOLERANCE * reference_area:
             break
         gain = float(np.sum(area_gradient(corrected, sub)[free] * direction))
@@ -78,13 +82,14 @@ def _uniform_stretch(folded, max_step, share):
         if np.pi * abs(c) * float(beyond.max()) > MAX_AREA_SHIFT * max_step:
             return None
         corrected[free] = positions[free] + c * direction
-    defect = float(element_areas(corrected, sub).sum()) - target
+        area = float(element_areas(corrected, sub).sum())
+    defect = area - target
     new_rho = rho.copy()
     new_rho[free] += c * beyond
     return corrected, new_rho, abs(defect) / reference_area, np.pi * abs(c)
 
 
-def _least_shear(folded, max_step, joined, share):
+def _least_shear(folded, max_step, joined, share, reference_area):
     """The least-shear correction.
 
     On the mirrored flat a node lies at -(t - pi rho) across the line, so the area of the
@@ -100,13 +105,13 @@ def _least_shear(folded, max_step, joined, share):
                                       folded.rho, folded.radius)
     s, nvec = folded.axis.frame.sign, folded.axis.frame.normal
     el = cut.elements
-    reference_area = float(element_areas(cut.reference, el).sum())
     free = folded.moving & ~folded.rolled & (folded.phase > 1.0 + 1e-9)
     touching = element_any(free, el)
     sub = el[touching]
     # only the elements touching free nodes change area: the rest is summed once
-    target = reference_area - float(element_areas(positions, el[~touching]).sum())
-    defect = float(element_areas(positions, sub).sum()) - target
+    areas = element_areas(positions, el)
+    target = reference_area - float(areas[~touching].sum())
+    defect = float(areas[touching].sum()) - target
     target += (1.0 - share) * defect
     defect *= share
     if abs(defect) <= AREA_TOLERANCE * reference_area or not free.any():
