@@ -16,7 +16,7 @@ from ..geometry import element_side_strains
 from ..intersect import self_intersections
 from ..layered_mesh import KIND_FLAT, KIND_TRANSIENT, LayeredMesh
 from ..relocate import SourceMap, relocate
-from .elements import WorkingMesh, bad_elements, corner_nodes
+from .elements import WorkingMesh, bad_elements, corner_nodes, touching
 from .features import movable_nodes
 from .flips import flip_passes
 from .smoothing import smooth_passes
@@ -97,7 +97,7 @@ def coarsen(mesh, spec, check_penetration=True, mesh_scripts=None, progress=None
         held = np.zeros(mesh.n_nodes, dtype=bool)
         hit = out.elements[np.unique(pairs)]
         held[nodes[hit[hit >= 0]]] = True
-        ring = held[corner_nodes(mesh.elements)].any(axis=1)
+        ring = touching(mesh.elements, held)
         frozen[mesh.elements[ring][mesh.elements[ring] >= 0]] = True
     else:
         raise AirbagFoldError(f"coarsening leaves {len(pairs)} intersecting element pairs "
@@ -148,7 +148,7 @@ def _coarsen_once(mesh, input_held, source, spec, frozen, report):
         work, curved = smooth_passes(work, spec, frozen, source)
         now |= curved
         moved |= now
-        ring = now[corner_nodes(work.elements)].any(axis=1)
+        ring = touching(work.elements, now)
         dirty[corner_nodes(work.elements[ring]).ravel()] = True
     # slivers no merge clears: their triangles' sides flipped, then merges again there
     work, flips = flip_passes(work, spec, frozen)

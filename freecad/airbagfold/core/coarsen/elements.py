@@ -114,7 +114,9 @@ def shrink_rows(el4):
 
 def touching(el, nodes):
     """Ids of the elements holding a node of the mask `nodes`, in increasing order."""
-    return np.flatnonzero(nodes[corner_nodes(el)].any(axis=1))
+    # a triangle's -1 reads the False appended; four ors beat any(axis=1) on (m, 4)
+    at = np.append(nodes, False)[el]
+    return np.flatnonzero(at[:, 0] | at[:, 1] | at[:, 2] | at[:, 3])
 
 
 def bad_elements(el, n_nodes, near=None):

@@ -54,7 +54,7 @@ def merge_passes(work, spec, frozen, dirty, settle, whole=None):
         work, touched = merge_pass(work, spec, frozen | ~dirty, whole)
         if not touched.any():
             return work, passes, touched
-        ring = touched[corner_nodes(work.elements)].any(axis=1)
+        ring = touching(work.elements, touched)
         dirty = np.zeros(work.n_nodes, dtype=bool)
         dirty[corner_nodes(work.elements[ring]).ravel()] = True
         if not settle and touched.sum() < tail:
@@ -117,7 +117,7 @@ def _candidates(work, spec, frozen):
     """(a, b) merge candidates along the sides and quad diagonals of the elements that
     need it (shorter than half the target or of poor aspect ratio), shortest first."""
     pos, ref, el = work.positions, work.reference, work.elements
-    el = el[(~frozen[corner_nodes(el)]).any(axis=1)]      # only where a node may merge
+    el = el[touching(el, ~frozen)]                       # only where a node may merge
     needy = ((characteristic_length(pos, el) < 0.5 * spec.target_size)
              | (aspect_ratio(pos, el) > MAX_ASPECT))
     el = el[needy]

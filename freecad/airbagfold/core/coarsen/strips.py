@@ -62,7 +62,7 @@ def strip_pass(work, spec, frozen, whole=False):
     if whole:                   # the nodes of the elements that change
         near = np.zeros(work.n_nodes, dtype=bool)
         moved = target != np.arange(work.n_nodes)
-        near[corner_nodes(el[moved[corner_nodes(el)].any(axis=1)]).ravel()] = True
+        near[corner_nodes(el[touching(el, moved)]).ravel()] = True
     if bad_elements(new_el, work.n_nodes, near).any():   # a strip that breaks the edges: none at all
         return work, 0
     # a removed node is held by an element at the node it went into (the collapse
