@@ -11,11 +11,10 @@ import numpy as np
 
 from ..fidelity import SHARE_LEVELS
 from ..layered_mesh import is_bend
-from ..quality import aspect_ratio, characteristic_length
 from .elements import (NodeStars, bad_elements, corner_nodes, cyclic_nodes, shrink_rows,
                        touching)
 from .features import feature_lines
-from .metrics import element_metrics, per_candidate
+from .metrics import element_metrics, length_and_aspect, per_candidate
 from .surface import HeldPoints, held_points, nearness, renumbered
 from .spec import (BEND_ASPECT, CANDIDATE_FACTOR, MAX_ASPECT, MAX_SIDE_FACTOR, MAX_WARPAGE,
                    METRIC_RTOL, MIN_JACOBIAN, NORMAL_COS, RESCUE_GAIN, RESCUE_JACOBIAN,
@@ -118,8 +117,8 @@ def _candidates(work, spec, frozen):
     need it (shorter than half the target or of poor aspect ratio), shortest first."""
     pos, ref, el = work.positions, work.reference, work.elements
     el = el[touching(el, ~frozen)]                       # only where a node may merge
-    needy = ((characteristic_length(pos, el) < 0.5 * spec.target_size)
-             | (aspect_ratio(pos, el) > MAX_ASPECT))
+    length, aspect = length_and_aspect(pos, el)
+    needy = (length < 0.5 * spec.target_size) | (aspect > MAX_ASPECT)
     el = el[needy]
     tri = el[:, 3] < 0
     c4 = cyclic_nodes(el)

@@ -48,6 +48,16 @@ def element_metrics(pos, ref, el):
         ref_side=ref_sides.max(axis=1), jacobian=scaled_jacobian(pos, el, normal))
 
 
+def length_and_aspect(pos, el):
+    """quality.characteristic_length and quality.aspect_ratio of elements `el` to the
+    bit, with the sides and areas worked out once for both."""
+    el = np.asarray(el)
+    area, sides = element_areas(pos, el), element_side_lengths(pos, el)
+    longest = sides.max(axis=1)
+    return (area / np.maximum(longest, 1e-300),
+            _aspect(sides, longest, area, el[:, 3] < 0))
+
+
 def _aspect(sides, longest, area, tri):
     """quality.aspect_ratio from the elements' sides, longest sides and areas."""
     open_sides = sides.copy()

@@ -10,12 +10,11 @@ from functools import partial
 import numpy as np
 
 from ..layered_mesh import KIND_RIM, PART_BOTTOM, PART_TOP
-from ..quality import aspect_ratio, characteristic_length
 from ..strip_collapse import ring_merges, strip_rings
 from .elements import (NodeStars, bad_elements, corner_nodes, cyclic_nodes, shrink_rows,
                        touching)
 from .features import feature_lines
-from .metrics import element_metrics, per_candidate
+from .metrics import element_metrics, length_and_aspect, per_candidate
 from .surface import held_at, renumbered
 from .spec import (MAX_ASPECT, MAX_SIDE_FACTOR, MAX_WARPAGE, METRIC_RTOL, MIN_JACOBIAN,
                    NORMAL_COS, RESCUE_GAIN, STRONG_WARPAGE)
@@ -40,9 +39,9 @@ def strip_pass(work, spec, frozen, whole=False):
     collapses change are judged)."""
     pos, ref, el = work.positions, work.reference, work.elements
     short = STRIP_FACTOR * spec.target_size
-    cl = characteristic_length(pos, el)
+    cl, aspect = length_and_aspect(pos, el)
     quad = el[:, 3] >= 0
-    sliver = quad & (aspect_ratio(pos, el) > MAX_ASPECT) & (cl < short)
+    sliver = quad & (aspect > MAX_ASPECT) & (cl < short)
     # the rim strip is one gap high: never collapsed across, only along its seams
     rim_side = _short_seam_sides(ref, el, work.part, work.kind, short)
     sliver = (sliver & (work.kind != KIND_RIM)) | (rim_side >= 0)
