@@ -1,7 +1,7 @@
 """Benchmark: Coarsen at defaults after the demo's four folds, at the demo's mesh size and
 finer.
 
-Run: tools/freecad-python benchmarks/coarsen_benchmark.py [--sizes 10 4.4] [--rows N]
+Run: tools/freecad-python benchmarks/coarsen_benchmark.py [--sizes 10 4.4] [--rows N] [--repeat N]
 Meshes come from real Gmsh through FreeCAD (fold_benchmark.py's child process); each size
 is meshed (without the element limit) and then folded and coarsened in processes of its
 own. Prints the element counts (unfolded, folded, coarsened, and the coarsened count over
@@ -15,7 +15,9 @@ stretched over 1 %, largest stretch; target: not worse), the folded nodes' large
 distance from the coarse surface (random_fold_pairs.py's; the tolerance is 0.05 mm), the
 area change, and the coarsened elements and fabric area per kind.
 --rows N folds with N chords per half turn and coarsens with BendRows N (default: both at
-their defaults); --no-remesh coarsens by merges alone (CoarsenSpec(remesh=False)).
+their defaults); --no-remesh coarsens by merges alone (CoarsenSpec(remesh=False));
+--repeat N coarsens the same folded mesh N times and prints each run's wall-clock and
+processor time (the main process's; Gmsh runs in processes of its own) too.
 """
 import argparse
 import json
@@ -32,7 +34,7 @@ sys.path.insert(0, os.path.join(REPO, "benchmarks"))
 from fold_benchmark import PAPER_FOLDS, child_row, mesh_bag  # noqa: E402
 
 
-def coarsen_bag(path, size, rows=None, remesh=True):
+def coarsen_bag(path, size, rows=None, remesh=True, repeat=1):
     from freecad.airbagfold.adapters.freecad_env import ensure_freecad
     ensure_freecad()         # FreeCAD's AdditionalPythonPackages: PyPI's Gmsh is there
     from freecad.airbagfold.core.coarsen import CoarsenSpec, coarsen
@@ -48,11 +50,15 @@ def coarsen_bag(path, size, rows=None, remesh=True):
     for p, d, side, sense in PAPER_FOLDS:
         extra = {} if rows is None else {"bend_resolution": rows}
         folded = fold(folded, FoldSpec(p, d, 4.0, side, sense, **extra))
-    started = time.perf_counter()
     extra = {} if rows is None else {"bend_rows": rows}
-    coarse, _ = coarsen(folded, CoarsenSpec(target_size=size, remesh=remesh, **extra),
-                        mesh_scripts=script_mesher())
-    seconds = time.perf_counter() - started
+    runs, processor = [], []
+    for _ in range(repeat):
+        started, cpu = time.perf_counter(), time.process_time()
+        coarse, _ = coarsen(folded, CoarsenSpec(target_size=size, remesh=remesh, **extra),
+                            mesh_scripts=script_mesher())
+        runs.append(time.perf_counter() - started)
+        processor.append(time.process_time() - cpu)
+    seconds = runs[0]
     not_rim = coarse.kind != KIND_RIM
     area = element_areas(coarse.positions, coarse.elements).sum()
     ref = element_areas(coarse.reference, coarse.elements).sum()
@@ -80,6 +86,7 @@ def coarsen_bag(path, size, rows=None, remesh=True):
             "below_fiftieth": int((length < size / 50).sum()),
             "folded_figures": judged(folded), "coarse_figures": judged(coarse),
             "folded": folded.n_elements, "coarsened": coarse.n_elements, "seconds": seconds,
+            "runs": runs, "processor": processor,
             "least_length": float(length[not_rim].min()),
             "deviation": _distance_from(coarse, folded),
             "area_change_percent": float(100 * (area - ref) / ref)}
@@ -93,6 +100,8 @@ def main():
                         help="chords per half turn of the folds and BendRows of the Coarsen")
     parser.add_argument("--no-remesh", action="store_true",
                         help="merges only, without the Gmsh re-mesh of the refined facets")
+    parser.add_argument("--repeat", type=int, default=1,
+                        help="coarsen the same folded mesh this many times (times each)")
     parser.add_argument("--child", nargs=2, help=argparse.SUPPRESS)
     parser.add_argument("--mesh", nargs=2, help=argparse.SUPPRESS)
     args = parser.parse_args()
@@ -101,7 +110,7 @@ def main():
         return
     if args.child:
         print(json.dumps(coarsen_bag(args.child[0], float(args.child[1]), args.rows,
-                                     not args.no_remesh)))
+                                     not args.no_remesh, args.repeat)))
         return
     with tempfile.TemporaryDirectory() as folder:
         for size in args.sizes:
@@ -110,12 +119,17 @@ def main():
                             str(size)], check=True, stdout=subprocess.DEVNULL)
             rows = [] if args.rows is None else ["--rows", str(args.rows)]
             rows += ["--no-remesh"] if args.no_remesh else []
+            rows += ["--repeat", str(args.repeat)]
             row = child_row(__file__, ["--child", path, str(size)] + rows)
             fold, coarse = row["folded_figures"], row["coarse_figures"]
             print(f"size {size:4.1f} mm: {row['unfolded']} unfolded, {row['folded']} folded, "
                   f"{row['coarsened']} coarsened elements "
                   f"({row['coarsened'] / row['unfolded']:.2f} x unfolded) in "
-                  f"{row['seconds']:.1f} s; added mass {fold['added_mass_percent']:.4f} -> "
+                  f"{row['seconds']:.1f} s"
+                  + (f" (runs {', '.join(f'{t:.1f}' for t in row['runs'])} s, processor "
+                     f"{', '.join(f'{t:.1f}' for t in row['processor'])} s)"
+                     if len(row["runs"]) > 1 else "")
+                  + f"; added mass {fold['added_mass_percent']:.4f} -> "
                   f"{coarse['added_mass_percent']:.4f} %; {row['below_fiftieth']} elements "
                   f"below {size / 50:.3f} mm, least characteristic length "
                   f"{row['least_length']:.3f} mm; strained > 1 % {fold['over_1']:.2f} -> "
