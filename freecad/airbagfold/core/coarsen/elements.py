@@ -152,3 +152,21 @@ def _bad_rows(el, n_nodes, near=None):
     bad = np.zeros(len(el), dtype=bool)
     bad[owner[order[wrong]]] = True
     return bad
+
+
+def shared_sides(t, n_nodes):
+    """Pairs of triangles (rows of t, (k, 3)) sharing a side: (ti, tj, p, q, o_i, o_j),
+    ti running p -> q -> o_i and tj q -> p -> o_j; None where there are none."""
+    sides = np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]])
+    opposite = np.concatenate([t[:, 2], t[:, 0], t[:, 1]])
+    owner = np.tile(np.arange(len(t)), 3)
+    key = sides.min(axis=1) * np.int64(n_nodes) + sides.max(axis=1)
+    order = stable_argsort(key)
+    k = key[order]
+    same = np.flatnonzero(k[1:] == k[:-1])
+    if not len(same):
+        return None
+    i, j = order[same], order[same + 1]
+    keep = owner[i] != owner[j]
+    i, j = i[keep], j[keep]
+    return owner[i], owner[j], sides[i, 0], sides[i, 1], opposite[i], opposite[j]

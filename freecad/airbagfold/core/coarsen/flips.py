@@ -6,8 +6,8 @@ triangles held must stay within the tolerance of the new two (surface).
 """
 import numpy as np
 
-from ..topology import directed_edges, stable_argsort
-from .elements import bad_elements
+from ..topology import directed_edges
+from .elements import bad_elements, shared_sides
 from .metrics import element_metrics
 from .surface import HeldPoints, held_points, nearness
 from .spec import (MAX_SIDE_FACTOR, METRIC_RTOL, NORMAL_COS, RESCUE_GAIN, SLIVER_FACTOR,
@@ -35,7 +35,7 @@ def flip_pass(work, spec, frozen):
     tri = np.flatnonzero(el[:, 3] < 0)
     if len(tri) < 2:
         return work, 0
-    pairs = _shared_sides(el[tri, :3], n_nodes)
+    pairs = shared_sides(el[tri, :3], n_nodes)
     if pairs is None:
         return work, 0
     ti, tj, p, q, oi, oj = pairs
@@ -117,23 +117,6 @@ def flip_pass(work, spec, frozen):
         return work, 0
     return work.with_elements(out, work.part, kind, holder), len(win)
 
-
-def _shared_sides(t, n_nodes):
-    """Pairs of triangles (rows of t, (k, 3)) sharing a side: (ti, tj, p, q, o_i, o_j),
-    ti running p -> q -> o_i and tj q -> p -> o_j; None where there are none."""
-    sides = np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]])
-    opposite = np.concatenate([t[:, 2], t[:, 0], t[:, 1]])
-    owner = np.tile(np.arange(len(t)), 3)
-    key = sides.min(axis=1) * np.int64(n_nodes) + sides.max(axis=1)
-    order = stable_argsort(key)
-    k = key[order]
-    same = np.flatnonzero(k[1:] == k[:-1])
-    if not len(same):
-        return None
-    i, j = order[same], order[same + 1]
-    keep = owner[i] != owner[j]
-    i, j = i[keep], j[keep]
-    return owner[i], owner[j], sides[i, 0], sides[i, 1], opposite[i], opposite[j]
 
 
 def _is_side(el, n_nodes, a, b):

@@ -6,7 +6,7 @@ import numpy as np
 
 from ..layered_mesh import is_bend, kind_family
 from ..quality import aspect_ratio, warpage_deg
-from ..topology import stable_argsort
+from .elements import shared_sides
 from .surface import renumbered
 from .spec import BEND_ASPECT, MAX_ASPECT, MAX_WARPAGE
 
@@ -22,24 +22,14 @@ def join_triangles(work, tolerance):
     tri = np.flatnonzero(el[:, 3] < 0)
     if len(tri) < 2:
         return work
-    t = el[tri, :3]
-    sides = np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]])
-    opposite = np.concatenate([t[:, 2], t[:, 0], t[:, 1]])
-    owner = np.tile(np.arange(len(tri)), 3)
-    lo, hi = sides.min(axis=1), sides.max(axis=1)
-    key = lo * np.int64(n_nodes) + hi
-    order = stable_argsort(key)
-    k = key[order]
-    same = np.flatnonzero(k[1:] == k[:-1])
-    if not len(same):
+    pairs = shared_sides(el[tri, :3], n_nodes)
+    if pairs is None:
         return work
-    i, j = order[same], order[same + 1]
-    ti, tj = owner[i], owner[j]
+    ti, tj, p, q, oi, oj = pairs
     family = kind_family(kind)
-    ok = (part[tri[ti]] == part[tri[tj]]) & (family[tri[ti]] == family[tri[tj]]) & (ti != tj)
+    ok = (part[tri[ti]] == part[tri[tj]]) & (family[tri[ti]] == family[tri[tj]])
     # ti runs p -> q -> o_i and tj q -> p -> o_j: their outline is p, o_j, q, o_i
-    p, q = sides[i, 0], sides[i, 1]
-    quad = np.stack([p, opposite[j], q, opposite[i]], axis=1)
+    quad = np.stack([p, oj, q, oi], axis=1)
     ar = aspect_ratio(pos, quad)
     warp = warpage_deg(pos, quad)
     warp_ref = warpage_deg(ref, quad)
