@@ -61,16 +61,16 @@ def scaled_jacobian(positions, elements, normal=None):
     two sides, along the element normal, over the sides' lengths.  1 for a square (a
     triangle's corners are scaled by sin 60 deg, so an equilateral one gives 1); 0 or less
     for a degenerate or inverted corner.  normal: the elements' normals, when the caller
-    has them (element_normals)."""
-    p = positions
-    tri = elements[:, 3] < 0
-    el = np.where(tri[:, None], np.stack([elements[:, 0], elements[:, 1], elements[:, 2],
-                                          elements[:, 2]], axis=1), elements)
+    has them (element_normals).  Corners gathered once by np.take, cross products and
+    norms written out by coordinate (np.cross and np.linalg.norm on (m, 3) rows took most
+    of a Coarsen merge pass's metrics)."""
+    el = elements
+    tri = el[:, 3] < 0
     if normal is None:
-        normal = element_normals(p, elements)
-    # each corner's nodes gathered once
-    corner = [p[el[:, k]] for k in range(4)]
-    out = np.full(len(elements), np.inf)
+        normal = element_normals(positions, el)
+    corner = [np.take(positions, np.where(tri, el[:, 2], el[:, 3]) if k == 3 else el[:, k],
+                      axis=0) for k in range(4)]
+    out = np.full(len(el), np.inf)
     for k in range(4):
         prev, cur, nxt = corner[(k - 1) % 4], corner[k], corner[(k + 1) % 4]
         # a triangle's third node is repeated: its corner at node 2 closes to node 0, and
@@ -82,9 +82,13 @@ def scaled_jacobian(positions, elements, normal=None):
             cur = np.where(tri[:, None], corner[2], cur)
             nxt = np.where(tri[:, None], corner[0], nxt)
         u, v = nxt - cur, prev - cur
-        cross = np.einsum("ij,ij->i", np.cross(u, v), normal)
-        scale = np.linalg.norm(u, axis=1) * np.linalg.norm(v, axis=1)
-        value = cross / np.maximum(scale, 1e-300)
+        cu = [u[:, 0], u[:, 1], u[:, 2]]
+        cv = [v[:, 0], v[:, 1], v[:, 2]]
+        cross = np.stack([cu[1] * cv[2] - cu[2] * cv[1], cu[2] * cv[0] - cu[0] * cv[2],
+                          cu[0] * cv[1] - cu[1] * cv[0]], axis=1)
+        value = np.einsum("ij,ij->i", cross, normal) / np.maximum(
+            np.sqrt(cu[0] * cu[0] + cu[1] * cu[1] + cu[2] * cu[2])
+            * np.sqrt(cv[0] * cv[0] + cv[1] * cv[1] + cv[2] * cv[2]), 1e-300)
         value = np.where(tri, value / np.sin(np.pi / 3), value)
         out = np.minimum(out, value)
     return np.minimum(out, 1.0)

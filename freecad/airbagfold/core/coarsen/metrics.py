@@ -8,6 +8,7 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 from ..geometry import element_areas, element_normals, element_side_lengths
+from ..quality import scaled_jacobian
 
 
 @dataclass(frozen=True)
@@ -44,7 +45,7 @@ def element_metrics(pos, ref, el):
         worst_strain=(np.abs(sides - ref_sides) / np.maximum(ref_sides, 1e-300)).max(axis=1),
         length=area / np.maximum(longest, 1e-300), aspect=_aspect(sides, longest, area, tri),
         warpage=_warpage(pos, el), normal=normal, ref_normal=element_normals(ref, el),
-        ref_side=ref_sides.max(axis=1), jacobian=_jacobian(pos, el, normal))
+        ref_side=ref_sides.max(axis=1), jacobian=scaled_jacobian(pos, el, normal))
 
 
 def length_and_aspect(pos, el):
@@ -67,37 +68,6 @@ def _aspect(sides, longest, area, tri):
     tri_ratio = longest / np.maximum(tri_altitude * 2.0 / np.sqrt(3.0), 1e-300)
     return np.where(tri, tri_ratio, quad_ratio)
 
-
-def _jacobian(pos, el, normal):
-    """quality.scaled_jacobian to the bit, with the corners gathered by np.take and the
-    cross products and norms written out by coordinate (np.cross and np.linalg.norm on
-    (m, 3) rows were most of a merge pass's metrics)."""
-    tri = el[:, 3] < 0
-    corner = [np.take(pos, np.where(tri, el[:, 2], el[:, 3]) if k == 3 else el[:, k], axis=0)
-              for k in range(4)]
-    out = np.full(len(el), np.inf)
-    for k in range(4):
-        prev, cur, nxt = corner[(k - 1) % 4], corner[k], corner[(k + 1) % 4]
-        # a triangle's third node is repeated: its corner at node 2 closes to node 0, and
-        # the fourth corner is that one again
-        if k == 2:
-            nxt = np.where(tri[:, None], corner[0], nxt)
-        if k == 3:
-            prev = np.where(tri[:, None], corner[1], prev)
-            cur = np.where(tri[:, None], corner[2], cur)
-            nxt = np.where(tri[:, None], corner[0], nxt)
-        u, v = nxt - cur, prev - cur
-        cu = [u[:, 0], u[:, 1], u[:, 2]]
-        cv = [v[:, 0], v[:, 1], v[:, 2]]
-        cross = np.stack([cu[1] * cv[2] - cu[2] * cv[1], cu[2] * cv[0] - cu[0] * cv[2],
-                          cu[0] * cv[1] - cu[1] * cv[0]], axis=1)
-        # einsum's sum of three products, as scaled_jacobian takes it
-        value = np.einsum("ij,ij->i", cross, normal) / np.maximum(
-            np.sqrt(cu[0] * cu[0] + cu[1] * cu[1] + cu[2] * cu[2])
-            * np.sqrt(cv[0] * cv[0] + cv[1] * cv[1] + cv[2] * cv[2]), 1e-300)
-        value = np.where(tri, value / np.sin(np.pi / 3), value)
-        out = np.minimum(out, value)
-    return np.minimum(out, 1.0)
 
 
 def _warpage(pos, el):
