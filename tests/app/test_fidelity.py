@@ -82,7 +82,7 @@ def test_most_fabric_strained_under_1_percent(demo):
     assert demo[1]["share_over_1"] <= 15.0
 
 
-@_target("largest stretch anywhere", "30 %", "131.0 % (a transient patch at a flap tip)")
+@_target("largest stretch anywhere", "30 %", "128.5 % (a transient patch at a flap tip)")
 def test_no_edge_stretched_over_30_percent(demo):
     assert demo[1]["stretch_max"] <= 30.0
 
@@ -93,7 +93,7 @@ def test_earlier_bends_crossed_by_a_new_one_stretched_at_most_30_percent(demo):
     assert demo[0]["fidelity"]["by_kind"]["transient bend"]["stretch_max_percent"] <= 30.0
 
 
-@_target("largest stretch outside transient bends", "10 %", "131.0 % (a transient patch at a flap tip)")
+@_target("largest stretch outside transient bends", "10 %", "128.5 % (a transient patch at a flap tip)")
 def test_no_edge_but_transient_bends_stretched_over_10_percent(demo):
     kinds = demo[0]["fidelity"]["by_kind"]
     assert max(v["stretch_max_percent"] for k, v in kinds.items()
@@ -105,7 +105,7 @@ def test_rim_stretched_at_most_10_percent(demo):
     assert demo[1]["rim_stretch_max"] <= 10.0
 
 
-@_target("99th percentile of |e| over all edges", "5 %", "31.7 %")
+@_target("99th percentile of |e| over all edges", "5 %", "31.9 %")
 def test_strain_p99_at_most_5_percent(demo):
     assert demo[1]["abs_p99"] <= 5.0
 
