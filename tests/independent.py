@@ -46,13 +46,19 @@ def polygon_of(shell_nodes):
     return [n1, n2, n3] if n4 == n3 or n4 == 0 else [n1, n2, n3, n4]
 
 
-def edge_check(polygons):
-    """(open or over-shared edge count, same-direction edge count) of a polygon soup."""
+def edge_counts(polygons):
+    """How many polygons use each edge, (undirected Counter, directed Counter)."""
     undirected, directed = Counter(), Counter()
     for poly in polygons:
         for a, b in zip(poly, poly[1:] + poly[:1]):
             undirected[frozenset((a, b))] += 1
             directed[(a, b)] += 1
+    return undirected, directed
+
+
+def edge_check(polygons):
+    """(open or over-shared edge count, same-direction edge count) of a polygon soup."""
+    undirected, directed = edge_counts(polygons)
     bad = sum(1 for count in undirected.values() if count != 2)
     flipped = sum(1 for count in directed.values() if count > 1)
     return bad, flipped
@@ -84,10 +90,7 @@ def characteristic_length(points):
 def open_loops(polygons):
     """The open boundary of a polygon soup as loops: a list of node-id sets, each the
     nodes of a chain of edges used by one polygon only (joined where they share a node)."""
-    undirected = Counter()
-    for poly in polygons:
-        for a, b in zip(poly, poly[1:] + poly[:1]):
-            undirected[frozenset((a, b))] += 1
+    undirected, _ = edge_counts(polygons)
     neighbours = {}
     for edge, count in undirected.items():
         if count == 1:
@@ -111,10 +114,6 @@ def open_loops(polygons):
 
 def over_shared_edges(polygons):
     """Edges used by more than two polygons, and edges two polygons run the same way."""
-    undirected, directed = Counter(), Counter()
-    for poly in polygons:
-        for a, b in zip(poly, poly[1:] + poly[:1]):
-            undirected[frozenset((a, b))] += 1
-            directed[(a, b)] += 1
+    undirected, directed = edge_counts(polygons)
     return (sum(1 for count in undirected.values() if count > 2),
             sum(1 for count in directed.values() if count > 1))

@@ -1,7 +1,6 @@
 """Coarsening on synthetic bags: a sliver-cut flat bag and a folded one.  Judged by
 figures computed here from the arrays (areas by the shoelace-free triangle fan, edges by
 counting), not by the coarsening's own tests."""
-from collections import Counter
 
 import numpy as np
 import pytest
@@ -13,6 +12,7 @@ from freecad.airbagfold.core.fold import FoldSpec, fold
 from freecad.airbagfold.core.intersect import min_clearance, self_intersections
 from freecad.airbagfold.core.layered_mesh import KIND_RIM
 from freecad.airbagfold.meshing.script_mesher import script_mesher
+from independent import edge_check
 from meshes import two_panels
 
 GAP = 0.4
@@ -30,16 +30,6 @@ def fan_area(points, polys):
         for a, b in zip(poly[1:-1], poly[2:]):
             total += 0.5 * np.linalg.norm(np.cross(points[a] - p0, points[b] - p0))
     return total
-
-
-def edge_faults(polys):
-    undirected, directed = Counter(), Counter()
-    for poly in polys:
-        for a, b in zip(poly, poly[1:] + poly[:1]):
-            undirected[frozenset((a, b))] += 1
-            directed[(a, b)] += 1
-    return (sum(1 for c in undirected.values() if c != 2),
-            sum(1 for c in directed.values() if c > 1))
 
 
 def min_char_length(points, polys):
@@ -68,7 +58,7 @@ def test_coarsening_removes_elements_and_keeps_the_fabric(folded_bag, coarse):
     assert out.n_elements < folded_bag.n_elements
     assert info["elements_after"] == out.n_elements
     polys = polygons(out)
-    assert edge_faults(polys) == (0, 0)
+    assert edge_check(polys) == (0, 0)
     before = fan_area(folded_bag.positions, polygons(folded_bag))
     before_ref = fan_area(folded_bag.reference, polygons(folded_bag))
     after = fan_area(out.positions, polys)
@@ -171,7 +161,7 @@ def test_quads_stay_quads_on_a_quad_bag_with_slivers():
     out, _ = coarsen(bag, CoarsenSpec(10.0), mesh_scripts=MESH_SCRIPTS)
     assert np.all(out.elements[:, 3] >= 0)              # quads only, as the input
     assert out.n_elements < bag.n_elements
-    assert edge_faults(polygons(out)) == (0, 0)
+    assert edge_check(polygons(out)) == (0, 0)
     panels = out.kind == 0
     cl_after = min_char_length(out.positions, [p for p, k in zip(polygons(out), panels) if k])
     assert cl_after > 1.0                                # the 0.25 mm slivers are gone
@@ -215,7 +205,7 @@ def test_other_fold_sequences_coarsen_safely(folds):
     folded = folds(assemble_bag(pos, el, gap=GAP, size=10.0))
     out, _ = coarsen(folded, CoarsenSpec(10.0), mesh_scripts=MESH_SCRIPTS)
     polys = polygons(out)
-    assert edge_faults(polys) == (0, 0)
+    assert edge_check(polys) == (0, 0)
     assert out.n_elements <= folded.n_elements
     ratio_before = (fan_area(folded.positions, polygons(folded))
                     / fan_area(folded.reference, polygons(folded)))
@@ -239,7 +229,7 @@ def test_no_speck_sets_the_time_step():
         d = (np.cos(np.radians(degrees)), np.sin(np.radians(degrees)))
         mesh = fold(mesh, FoldSpec((-d[1] * offset, d[0] * offset), d, 2.0, side, sense))
     out, _ = coarsen(mesh, CoarsenSpec(10.0), mesh_scripts=MESH_SCRIPTS)
-    assert edge_faults(polygons(out)) == (0, 0)
+    assert edge_check(polygons(out)) == (0, 0)
     assert len(self_intersections(out)) == 0
     assert min_char_length(out.positions, polygons(out)) > 0.05
 
@@ -268,7 +258,7 @@ def test_a_seam_segment_beside_a_seam_node_goes():
                   FoldSpec((45.0, 0.0), (0.0, 1.0), 4.0, "right", "clockwise"))
     out, _ = coarsen(folded, CoarsenSpec(10.0), mesh_scripts=MESH_SCRIPTS)
     polys = polygons(out)
-    assert edge_faults(polys) == (0, 0)
+    assert edge_check(polys) == (0, 0)
     assert len(self_intersections(out)) == 0
     panels = [p for p, kind in zip(polys, out.kind) if kind != KIND_RIM]
     # issue 18: no element below a fiftieth of the size (a sliver in the inner layer's
