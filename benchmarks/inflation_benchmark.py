@@ -2,6 +2,7 @@
 
 Run: tools/freecad-python benchmarks/inflation_benchmark.py [--plan PLAN] [--pressure MPa]
                                                              [--meshes flat,fold,last]
+                                                             [--progress]
 Builds the plan's document (default: the demo, examples/paper_case_study.json), then
 inflates its flat bag, its last fold and its last step (the Coarsen plans end with; each
 mesh once, if two are the same), or those --meshes names, each with rest lengths from the
@@ -24,6 +25,9 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--plan", default=os.path.join(REPO, "examples", "paper_case_study.json"))
     parser.add_argument("--pressure", type=float, default=None, help="MPa")
+    parser.add_argument("--progress", action="store_true",
+                        help="print the solves' progress lines (residual and volume every "
+                             "few Newton steps) to stderr")
     parser.add_argument("--meshes", default="flat,fold,last",
                         help="comma-separated: flat (the BagMesh), fold (the last fold), "
                              "last (the plan's last step)")
@@ -48,7 +52,9 @@ def main():
         chosen = {"flat": [steps[0]], "fold": folds[-1:], "last": [steps[-1]]}
         for obj in dict.fromkeys(obj for name in names for obj in chosen[name]):
             started, cpu = time.perf_counter(), time.process_time()
-            f = inflated_volume_ratio(api.layered_mesh(obj), spec)
+            f = inflated_volume_ratio(api.layered_mesh(obj), spec, progress=(
+                (lambda line: print(line, file=sys.stderr)) if args.progress
+                else (lambda line: None)))
             print(f"{obj.Label:<10} {obj.ElementCount:>7} elements: reference rest lengths "
                   f"{f['reference_litres']:.3f} L, own rest lengths {f['folded_litres']:.3f} L, "
                   f"ratio {f['ratio']:.4f}; residuals {f['residuals'][0]:.1e} "

@@ -107,8 +107,10 @@ def test_a_bad_inflation_pressure_puts_the_check_in_error(doc, folded):
     message = api.error_of(check)
     assert message and "Check.InflationPressure: must be greater than 0 MPa, got -1" in message
     assert api.error_of(folded) is None
+    count = len(doc.Objects)
     with pytest.raises(api.AirbagFoldError, match="must be greater than 0 MPa"):
         api.add_check(folded, measure_inflation=True, pressure=0)
     with pytest.raises(api.AirbagFoldError, match="measure_inflation must be true or false"):
         api.add_check(folded, measure_inflation="yes")
+    assert len(doc.Objects) == count            # nothing made of a refused value
 
